@@ -1,0 +1,12 @@
+//! The smallest eigenpairs of `L φ = λ M φ`: shift-invert block Krylov–Schur over a sparse
+//! Cholesky factorization, or a dense solve for tiny problems.
+
+mod dense;
+mod krylov_schur;
+mod options;
+mod shift_invert;
+mod solve;
+
+pub use options::{EigsError, EigsOptions, SolverKind, SolverUsed, Spectrum};
+pub use shift_invert::ShiftInvert;
+pub use solve::{eigs, stiffness_mul};

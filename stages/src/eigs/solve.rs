@@ -1,0 +1,209 @@
+//! The eigensolver entry point: validation, solver choice, and the result's conventions
+//! (ascending order, M-orthonormality, sign rule, true residuals).
+#![expect(non_snake_case)]
+
+use faer::{Mat, Par};
+use sprs::CsMat;
+
+use super::dense::dense_eigs;
+use super::krylov_schur::{krylov_schur, KrylovParams};
+use super::{EigsError, EigsOptions, ShiftInvert, SolverKind, SolverUsed, Spectrum};
+use crate::laplacian::Operators;
+
+/// `y = L x` for a CSC matrix (`L` symmetric, so columns serve as rows).
+pub fn stiffness_mul(L: &CsMat<f64>, x: &[f64]) -> Vec<f64> {
+    let mut y = vec![0.0; L.rows()];
+    for (j, col) in L.outer_iterator().enumerate() {
+        let xj = x[j];
+        for (i, &v) in col.iter() {
+            y[i] += v * xj;
+        }
+    }
+    y
+}
+
+/// The smallest `k` eigenpairs of `L φ = λ M φ` for the operators of one mesh.
+///
+/// Shift-invert: `L − σM` (σ = `shift / Σ M`) is factorized once by sparse Cholesky (faer,
+/// AMD ordering; `par` drives the factorization and the dense block products), then block
+/// Krylov–Schur finds the largest `θ = 1/(λ − σ)`. Small problems go to a dense solve (see
+/// [`SolverKind::Auto`]); `k > n_verts` is clamped to `n_verts`. Both are logged and recorded
+/// in [`Spectrum::notes`].
+///
+/// # Errors
+/// Invalid parameters, a failed factorization, or no convergence within `max_restarts`
+/// ("converged m of k after …").
+///
+/// ```
+/// use symflow_stages::{eigs::{eigs, EigsOptions}, laplacian::{cotan_laplacian, LaplacianOptions}, shapes::icosphere};
+/// let ops = cotan_laplacian(&icosphere(3), &LaplacianOptions { normalize_area: false, ..Default::default() }).unwrap();
+/// let s = eigs(&ops, &EigsOptions { k: 4, ..Default::default() }, faer::Par::Seq).unwrap();
+/// assert!(s.evals[0].abs() < 1e-8 && (s.evals[1] - 2.0).abs() < 0.05); // l(l+1) on the unit sphere
+/// ```
+pub fn eigs(ops: &Operators, opts: &EigsOptions, par: Par) -> Result<Spectrum, EigsError> {
+    let n = ops.n_verts();
+    let param = |field, reason: &str| {
+        Err(EigsError::Params {
+            field,
+            reason: reason.to_string(),
+        })
+    };
+    if opts.k == 0 {
+        return param("k", "must be at least 1");
+    }
+    if !(opts.shift < 0.0) || !opts.shift.is_finite() {
+        return param(
+            "shift",
+            "must be negative and finite (L − σM must be positive definite)",
+        );
+    }
+    if !(opts.tol > 0.0) {
+        return param("tol", "must be > 0");
+    }
+    if opts.block_size == 0 {
+        return param("block_size", "must be at least 1");
+    }
+    let mut notes = Vec::new();
+    let mut note = |msg: String| {
+        tracing::warn!("{msg}");
+        notes.push(msg);
+    };
+    let k = opts.k.min(n);
+    if k < opts.k {
+        note(format!(
+            "k = {} exceeds the {n} vertices; returning {k} eigenpairs",
+            opts.k
+        ));
+    }
+    let b = opts.block_size;
+    let subspace = if opts.subspace == 0 {
+        (2 * k).max(k + 4 * b) + b
+    } else {
+        opts.subspace
+    };
+    let too_small = n <= 200 || subspace + b > n || subspace < k + b;
+    let use_dense = match opts.solver {
+        SolverKind::Dense => true,
+        SolverKind::ShiftInvert if too_small => return Err(EigsError::TooSmall { k, block: b, n }),
+        SolverKind::ShiftInvert => false,
+        SolverKind::Auto if too_small => {
+            note(format!("k = {k} with {n} vertices is too small for shift-invert Krylov; using the dense solver"));
+            true
+        }
+        SolverKind::Auto => false,
+    };
+
+    let (evals, Phi, solver, restarts, block_solves) = if use_dense {
+        let (evals, Phi) = dense_eigs(ops, k)?;
+        (evals, Phi, SolverUsed::Dense, 0, 0)
+    } else {
+        let total_mass: f64 = ops.mass.iter().sum();
+        let sigma = opts.shift / total_mass;
+        let si = ShiftInvert::new(ops, sigma, b, par)?;
+        let params = KrylovParams {
+            n,
+            k,
+            block: b,
+            subspace,
+            tol: opts.tol,
+            max_restarts: opts.max_restarts,
+            seed: opts.seed,
+            par,
+        };
+        let res = krylov_schur(&mut |y| si.apply(y), &params);
+        if res.converged < k {
+            return Err(EigsError::NotConverged {
+                converged: res.converged,
+                requested: k,
+                restarts: res.restarts,
+                block_solves: res.block_solves,
+            });
+        }
+        let evals: Vec<f64> = res.theta.iter().map(|t| sigma + 1.0 / t).collect();
+        let Phi = Mat::<f64>::from_fn(n, k, |r, c| res.Y[(r, c)] / si_sqrt_mass(ops, r));
+        (
+            evals,
+            Phi,
+            SolverUsed::ShiftInvert {
+                sigma,
+                block_size: b,
+                subspace,
+            },
+            res.restarts,
+            res.block_solves,
+        )
+    };
+    finish(
+        ops,
+        k,
+        opts.k,
+        evals,
+        Phi,
+        solver,
+        restarts,
+        block_solves,
+        notes,
+    )
+}
+
+fn si_sqrt_mass(ops: &Operators, r: usize) -> f64 {
+    ops.mass[r].sqrt()
+}
+
+/// Sorts ascending, applies the sign rule, computes true residuals.
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    ops: &Operators,
+    k: usize,
+    k_requested: usize,
+    evals: Vec<f64>,
+    Phi: Mat<f64>,
+    solver: SolverUsed,
+    restarts: usize,
+    block_solves: usize,
+    notes: Vec<String>,
+) -> Result<Spectrum, EigsError> {
+    let n = ops.n_verts();
+    let mut order: Vec<usize> = (0..k).collect();
+    order.sort_by(|&a, &b| evals[a].total_cmp(&evals[b]));
+    let mut out_evals = Vec::with_capacity(k);
+    let mut evecs = Vec::with_capacity(n * k);
+    let mut residuals = Vec::with_capacity(k);
+    for &i in &order {
+        let mut phi: Vec<f64> = (0..n).map(|r| Phi[(r, i)]).collect();
+        // Sign rule: the entry of largest magnitude (first on ties) is positive.
+        let mut arg = 0;
+        for (r, v) in phi.iter().enumerate() {
+            if v.abs() > phi[arg].abs() {
+                arg = r;
+            }
+        }
+        if phi[arg] < 0.0 {
+            phi.iter_mut().for_each(|v| *v = -*v);
+        }
+        let lam = evals[i];
+        let Lphi = stiffness_mul(&ops.stiffness, &phi);
+        let res: f64 = Lphi
+            .iter()
+            .zip(&phi)
+            .zip(&ops.mass)
+            .map(|((l, p), m)| (l - lam * m * p).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        out_evals.push(lam);
+        residuals.push(res);
+        evecs.extend_from_slice(&phi);
+    }
+    Ok(Spectrum {
+        n_verts: n,
+        k,
+        k_requested,
+        evals: out_evals,
+        evecs,
+        residuals,
+        solver,
+        restarts,
+        block_solves,
+        notes,
+    })
+}

@@ -1,0 +1,19 @@
+//! Meshes: the type, the OFF/OBJ/PLY readers, and the checks and repairs applied on load.
+
+mod check;
+mod error;
+mod obj;
+mod off;
+mod ply;
+mod read;
+mod text;
+mod types;
+
+pub use check::{clean, CleanOptions, ComponentPolicy};
+pub use error::{MeshError, MeshErrorKind};
+pub use obj::parse_obj;
+pub use off::parse_off;
+pub use ply::parse_ply;
+pub use read::{parse_mesh_bytes, read_mesh, ReadOptions, MESH_EXTENSIONS};
+pub(crate) use types::{cross, dot, norm, sub};
+pub use types::{Mesh, MeshReport};
