@@ -1,1 +1,89 @@
-fn main() {}
+//! The `symflow` command-line tool.
+
+use clap::{Parser, Subcommand};
+use symflow::commands::{bench_eigs, eigs};
+use symflow::exit;
+
+const AFTER_HELP: &str = "\
+Exit codes:
+  0  success
+  1  a run failed (unreadable mesh, solver did not converge, I/O error)
+  2  bad usage (unknown flag, invalid value)
+
+Data goes to stdout, logs and timings to stderr; RUST_LOG (e.g. RUST_LOG=debug) or -v/-q set
+the log level.
+
+Examples:
+  symflow eigs builtin:creature -k 50
+  symflow eigs shape.off -k 100 --vectors phi.npy
+  symflow bench eigs mesh1.off mesh2.off --k 50 100 200 --threads 1";
+
+/// Finds and characterizes the intrinsic symmetries of 3D shapes.
+#[derive(Debug, Parser)]
+#[command(name = "symflow", version, about, after_help = AFTER_HELP)]
+struct Cli {
+    /// Worker threads for the numerics (rayon pool and faer); 0 = all cores.
+    #[arg(long, global = true, default_value_t = 0)]
+    threads: usize,
+    /// More log output (-v info, -vv debug).
+    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
+    verbose: u8,
+    /// Only errors on stderr.
+    #[arg(short, long, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// The smallest eigenpairs of a mesh's Laplace–Beltrami operator (eigenvalues on stdout).
+    Eigs(eigs::EigsArgs),
+    /// Benchmarks (release builds): `symflow bench eigs MESH...`.
+    #[command(subcommand)]
+    Bench(BenchCommand),
+    /// Lists the built-in shapes (`builtin:NAME[:ARG]`).
+    Shapes,
+}
+
+#[derive(Debug, Subcommand)]
+enum BenchCommand {
+    /// Load, Laplacian, factorization, eigensolve and peak memory per mesh and k, optionally
+    /// beside the scipy peer.
+    Eigs(bench_eigs::BenchEigsArgs),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let level = if cli.quiet {
+        "error"
+    } else {
+        match cli.verbose {
+            0 => "warn",
+            1 => "info",
+            _ => "debug",
+        }
+    };
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(level));
+    tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).with_target(false).init();
+    let threads = if cli.threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { cli.threads };
+    if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(threads).build_global() {
+        eprintln!("symflow: cannot start {threads} threads: {e}");
+        std::process::exit(exit::FAILURE);
+    }
+    let par = if threads == 1 { faer::Par::Seq } else { faer::Par::rayon(threads) };
+    let result = match &cli.command {
+        Command::Eigs(args) => eigs::run(args, par),
+        Command::Bench(BenchCommand::Eigs(args)) => bench_eigs::run(args, par, threads),
+        Command::Shapes => {
+            for (name, what) in symflow::stages::shapes::BUILTIN_NAMES {
+                println!("builtin:{name:<20} {what}");
+            }
+            Ok(())
+        }
+    };
+    if let Err(e) = result {
+        eprintln!("symflow: error: {e:#}");
+        std::process::exit(exit::FAILURE);
+    }
+}

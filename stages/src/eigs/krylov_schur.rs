@@ -136,6 +136,12 @@ fn orthonormalize_block(
     R
 }
 
+/// Ritz vectors kept at a thick restart of a subspace of `mm` columns (more than `k`, to keep
+/// the convergence rate; at most `mm − block` so every cycle expands).
+pub fn restart_keep(k: usize, mm: usize, block: usize) -> usize {
+    (k + (mm - k) / 2).min(mm - block).max(k)
+}
+
 /// Runs block Krylov–Schur on `op` (which applies `B` in place to an `(n, block)` block).
 pub(crate) fn krylov_schur(op: &mut dyn FnMut(MatMut<'_, f64>), p: &KrylovParams) -> KrylovResult {
     let (n, k, b) = (p.n, p.k, p.block);
@@ -219,7 +225,7 @@ pub(crate) fn krylov_schur(op: &mut dyn FnMut(MatMut<'_, f64>), p: &KrylovParams
             };
         }
         // Thick restart: keep p Ritz vectors (more than k, to keep the convergence rate).
-        let keep = (k + (mm - k) / 2).min(mm - b).max(k);
+        let keep = restart_keep(k, mm, b);
         let chunk = 4096;
         let mut tmp = Mat::<f64>::zeros(chunk.min(n), keep);
         let mut r0 = 0;

@@ -2,11 +2,12 @@
 //! Cholesky factorization, or a dense solve for tiny problems.
 
 mod dense;
-mod krylov_schur;
+pub(crate) mod krylov_schur;
 mod options;
 mod shift_invert;
 mod solve;
 
+pub use krylov_schur::restart_keep;
 pub use options::{EigsError, EigsOptions, SolverKind, SolverUsed, Spectrum};
 pub use shift_invert::ShiftInvert;
-pub use solve::{eigs, stiffness_mul};
+pub use solve::{eigs, eigs_with_stats, stiffness_mul, EigsStats};

@@ -41,6 +41,27 @@ pub fn stiffness_mul(L: &CsMat<f64>, x: &[f64]) -> Vec<f64> {
 /// assert!(s.evals[0].abs() < 1e-8 && (s.evals[1] - 2.0).abs() < 0.05); // l(l+1) on the unit sphere
 /// ```
 pub fn eigs(ops: &Operators, opts: &EigsOptions, par: Par) -> Result<Spectrum, EigsError> {
+    eigs_with_stats(ops, opts, par).map(|(s, _)| s)
+}
+
+/// Where [`eigs`] spent its time, for benchmarks (kept out of [`Spectrum`] so that the result
+/// is a deterministic function of its inputs).
+#[derive(Clone, Debug, Default)]
+pub struct EigsStats {
+    /// Symbolic + numeric Cholesky of `L − σM`, seconds (0 for dense).
+    pub factor_seconds: f64,
+    /// Krylov iteration (or dense solve) and post-processing, seconds.
+    pub iterate_seconds: f64,
+    /// Non-zeros of the Cholesky factor (0 for dense).
+    pub factor_nnz: usize,
+}
+
+/// [`eigs`], also returning timings.
+///
+/// # Errors
+/// As [`eigs`].
+pub fn eigs_with_stats(ops: &Operators, opts: &EigsOptions, par: Par) -> Result<(Spectrum, EigsStats), EigsError> {
+    let mut stats = EigsStats::default();
     let n = ops.n_verts();
     let param = |field, reason: &str| {
         Err(EigsError::Params {
@@ -93,13 +114,17 @@ pub fn eigs(ops: &Operators, opts: &EigsOptions, par: Par) -> Result<Spectrum, E
         SolverKind::Auto => false,
     };
 
+    let t_start = std::time::Instant::now();
     let (evals, Phi, solver, restarts, block_solves) = if use_dense {
         let (evals, Phi) = dense_eigs(ops, k)?;
         (evals, Phi, SolverUsed::Dense, 0, 0)
     } else {
         let total_mass: f64 = ops.mass.iter().sum();
         let sigma = opts.shift / total_mass;
+        let t0 = std::time::Instant::now();
         let si = ShiftInvert::new(ops, sigma, b, par)?;
+        stats.factor_seconds = t0.elapsed().as_secs_f64();
+        stats.factor_nnz = si.factor_nnz();
         let params = KrylovParams {
             n,
             k,
@@ -120,7 +145,7 @@ pub fn eigs(ops: &Operators, opts: &EigsOptions, par: Par) -> Result<Spectrum, E
             });
         }
         let evals: Vec<f64> = res.theta.iter().map(|t| sigma + 1.0 / t).collect();
-        let Phi = Mat::<f64>::from_fn(n, k, |r, c| res.Y[(r, c)] / si_sqrt_mass(ops, r));
+        let Phi = Mat::<f64>::from_fn(n, k, |r, c| res.Y[(r, c)] / ops.mass[r].sqrt());
         (
             evals,
             Phi,
@@ -133,21 +158,9 @@ pub fn eigs(ops: &Operators, opts: &EigsOptions, par: Par) -> Result<Spectrum, E
             res.block_solves,
         )
     };
-    finish(
-        ops,
-        k,
-        opts.k,
-        evals,
-        Phi,
-        solver,
-        restarts,
-        block_solves,
-        notes,
-    )
-}
-
-fn si_sqrt_mass(ops: &Operators, r: usize) -> f64 {
-    ops.mass[r].sqrt()
+    let spectrum = finish(ops, k, opts.k, evals, Phi, solver, restarts, block_solves, notes)?;
+    stats.iterate_seconds = t_start.elapsed().as_secs_f64() - stats.factor_seconds;
+    Ok((spectrum, stats))
 }
 
 /// Sorts ascending, applies the sign rule, computes true residuals.

@@ -8,6 +8,7 @@ mod ply;
 mod read;
 mod text;
 mod types;
+mod write;
 
 pub use check::{clean, CleanOptions, ComponentPolicy};
 pub use error::{MeshError, MeshErrorKind};
@@ -17,3 +18,4 @@ pub use ply::parse_ply;
 pub use read::{parse_mesh_bytes, read_mesh, ReadOptions, MESH_EXTENSIONS};
 pub(crate) use types::{cross, dot, norm, sub};
 pub use types::{Mesh, MeshReport};
+pub use write::write_off;

@@ -1,0 +1,216 @@
+//! `symflow bench eigs`: per-stage times and peak memory of the spectrum, side by side with the
+//! scipy peer (`eigsh(L, k, M, sigma=-0.01)`) when its Python is given.
+//!
+//! Like is compared with like: the Laplacian is assembled as the peer does (cotangent stiffness,
+//! lumped mass, no area normalization), `OPENBLAS_NUM_THREADS` (and `OMP_NUM_THREADS`) of the
+//! peer equal `--threads`, and `OPENBLAS_CORETYPE`/`OPENBLAS_L2_SIZE` are unset for the peer
+//! (they slow a current numpy; the header says so).
+
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
+use symflow_stages::eigs::{eigs_with_stats, restart_keep, EigsOptions, ShiftInvert, SolverUsed};
+use symflow_stages::laplacian::{cotan_laplacian, LaplacianOptions};
+use symflow_stages::mesh::{write_off, CleanOptions, ReadOptions};
+
+use crate::input::{is_builtin, load_mesh};
+use crate::rss::{peak_rss_bytes, reset_peak_rss};
+
+/// Arguments of `symflow bench eigs`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct BenchEigsArgs {
+    /// Meshes: files or built-in shapes (e.g. `builtin:icosphere:7`, 163 842 vertices).
+    #[arg(required = true)]
+    pub meshes: Vec<String>,
+    /// Values of k.
+    #[arg(long, num_args = 1.., default_values_t = [50, 100, 200])]
+    pub k: Vec<usize>,
+    /// Python with numpy and scipy, to run the peer on the same meshes in the same sitting.
+    #[arg(long, value_name = "PYTHON")]
+    pub peer_python: Option<PathBuf>,
+    /// The peer script.
+    #[arg(long, default_value = "../shared/bench/peer_eigs.py")]
+    pub peer_script: PathBuf,
+    /// Also write the rows as JSON lines to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+#[derive(Debug, Default, Clone)]
+struct PeerRow {
+    eigsh: f64,
+    assembly: f64,
+    peak_mb: f64,
+    evals: Vec<f64>,
+}
+
+/// Memory read bandwidth of this machine in bytes/s (sums a 256 MiB array; best of 3).
+fn read_bandwidth() -> f64 {
+    let v = vec![1.0f64; 32 << 20];
+    let mut best = f64::INFINITY;
+    let mut sink = 0.0;
+    for _ in 0..3 {
+        let t = Instant::now();
+        sink += v.chunks(8).map(|c| c.iter().sum::<f64>()).sum::<f64>();
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    std::hint::black_box(sink);
+    (v.len() * 8) as f64 / best
+}
+
+/// Bytes the orthogonalization reads from the basis (CGS2: four passes over `V[:, 0..j+b]` per
+/// block step), replaying the restart schedule of the solver.
+fn basis_bytes(n: usize, k: usize, m: usize, b: usize, restarts: usize) -> f64 {
+    let mut bytes = 0.0;
+    let mut start = 0;
+    let mm = m / b * b; // the first cycle fills whole blocks
+    for cycle in 0..=restarts {
+        let end = if cycle == 0 { mm } else { start + (m - start) / b * b };
+        let mut j = start;
+        while j + b <= end {
+            bytes += 4.0 * 8.0 * n as f64 * (j + b) as f64;
+            j += b;
+        }
+        start = restart_keep(k, end, b);
+    }
+    bytes
+}
+
+fn run_peer(args: &BenchEigsArgs, py: &PathBuf, mesh_file: &str, threads: usize, dir: &std::path::Path) -> anyhow::Result<HashMap<usize, PeerRow>> {
+    let prefix = dir.join("ref");
+    let mut cmd = std::process::Command::new(py);
+    cmd.arg(&args.peer_script).arg(mesh_file).arg("--k");
+    for k in &args.k {
+        cmd.arg(k.to_string());
+    }
+    cmd.args(["--lap", "cotan", "--no-check", "--no-factor", "--save-prefix"]).arg(&prefix);
+    let t = threads.to_string();
+    cmd.env("OPENBLAS_NUM_THREADS", &t).env("OMP_NUM_THREADS", &t).env("MKL_NUM_THREADS", &t);
+    cmd.env_remove("OPENBLAS_CORETYPE").env_remove("OPENBLAS_L2_SIZE");
+    let out = cmd.output().with_context(|| format!("cannot run the peer {}", py.display()))?;
+    if !out.status.success() {
+        anyhow::bail!("the peer failed on {mesh_file}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    let mut rows = HashMap::new();
+    for line in String::from_utf8_lossy(&out.stdout).lines() {
+        let v: serde_json::Value = serde_json::from_str(line).with_context(|| format!("peer output: {line}"))?;
+        let k = v["k"].as_u64().unwrap_or(0) as usize;
+        let file = format!("{}_cotan_k{k}.txt", prefix.display());
+        let evals = std::fs::read_to_string(&file)?.lines().filter_map(|l| l.trim().parse().ok()).collect();
+        rows.insert(
+            k,
+            PeerRow {
+                eigsh: v["t_eigsh"].as_f64().unwrap_or(f64::NAN),
+                assembly: v["t_assembly"].as_f64().unwrap_or(f64::NAN),
+                peak_mb: v["peak_rss_mb_before_checks"].as_f64().unwrap_or(f64::NAN),
+                evals,
+            },
+        );
+    }
+    Ok(rows)
+}
+
+/// Largest eigenvalue difference relative to the eigenvalue (the first non-zero one for the
+/// zero modes).
+fn max_rel_diff(ours: &[f64], theirs: &[f64]) -> f64 {
+    let floor = theirs.iter().copied().find(|&l| l > 1e-8 * theirs.last().copied().unwrap_or(1.0)).unwrap_or(1.0);
+    ours.iter().zip(theirs).map(|(a, b)| (a - b).abs() / b.abs().max(floor)).fold(0.0, f64::max)
+}
+
+/// Runs the benchmark and prints one row per (mesh, k).
+///
+/// # Errors
+/// Loading, solver, peer or I/O errors.
+pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Result<()> {
+    if cfg!(debug_assertions) {
+        eprintln!("warning: this is a debug build; benchmark with `cargo run --release`");
+    }
+    let bw = read_bandwidth();
+    let mut json = args.json.as_ref().map(std::fs::File::create).transpose()?;
+    println!(
+        "# symflow bench eigs: threads={threads}, read bandwidth {:.1} GB/s; peer: {}",
+        bw / 1e9,
+        args.peer_python.as_ref().map_or("none".to_string(), |p| format!("{} (OPENBLAS_NUM_THREADS={threads}, OPENBLAS_CORETYPE/L2_SIZE unset)", p.display()))
+    );
+    println!(
+        "{:<16} {:>7} {:>4} {:>6} {:>6} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>4} {:>8} {:>8} {:>6} {:>8} {:>7}",
+        "mesh", "n", "k", "load", "lap", "factor", "iter", "eigs", "floor", "pk_MB", "res", "rst", "scipy", "py_pkMB", "ratio", "max_rel", "py_lap"
+    );
+    for name in &args.meshes {
+        reset_peak_rss();
+        let t0 = Instant::now();
+        let loaded = load_mesh(name, &ReadOptions::default(), &CleanOptions::default())?;
+        let t_load = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        let ops = cotan_laplacian(&loaded.mesh, &LaplacianOptions { normalize_area: false, ..Default::default() })?;
+        let t_lap = t1.elapsed().as_secs_f64();
+        let n = loaded.mesh.n_verts();
+        let short = std::path::Path::new(name).file_name().map_or(name.clone(), |s| s.to_string_lossy().to_string());
+        let tmp = std::env::temp_dir().join(format!("symflow-bench-{}-{}", std::process::id(), short.replace(':', "_")));
+        std::fs::create_dir_all(&tmp)?;
+        let peer = match &args.peer_python {
+            Some(py) => {
+                let file = if is_builtin(name) {
+                    let f = tmp.join("mesh.off");
+                    let mut w = std::io::BufWriter::new(std::fs::File::create(&f)?);
+                    write_off(&loaded.mesh, &mut w)?;
+                    w.flush()?;
+                    f.display().to_string()
+                } else {
+                    name.clone()
+                };
+                Some(run_peer(args, py, &file, threads, &tmp)?)
+            }
+            None => None,
+        };
+        // Time of one block solve, for the floor.
+        let opts0 = EigsOptions::default();
+        let sigma = opts0.shift / ops.mass.iter().sum::<f64>();
+        let si = ShiftInvert::new(&ops, sigma, opts0.block_size, par)?;
+        let mut block = faer::Mat::<f64>::from_fn(n, opts0.block_size, |i, j| ((i * 7 + j * 13) % 101) as f64 / 101.0);
+        let t = Instant::now();
+        for _ in 0..5 {
+            si.apply(block.as_mut());
+        }
+        let per_solve = t.elapsed().as_secs_f64() / 5.0;
+        drop(si);
+        for &k in &args.k {
+            reset_peak_rss();
+            let opts = EigsOptions { k, ..Default::default() };
+            let (s, stats) = eigs_with_stats(&ops, &opts, par)?;
+            let peak_mb = peak_rss_bytes().map_or(f64::NAN, |b| b as f64 / 1048576.0);
+            let res = s.residuals.iter().zip(&s.evals).map(|(r, l)| r / l.abs().max(1.0)).fold(0.0, f64::max);
+            let eig_total = stats.factor_seconds + stats.iterate_seconds;
+            let floor = match s.solver {
+                SolverUsed::ShiftInvert { block_size, subspace, .. } => {
+                    stats.factor_seconds + s.block_solves as f64 * per_solve + basis_bytes(n, k, subspace, block_size, s.restarts) / bw
+                }
+                SolverUsed::Dense => f64::NAN,
+            };
+            let p = peer.as_ref().and_then(|p| p.get(&k)).cloned();
+            let (scipy, ratio, diff, py_pk, py_lap) = match &p {
+                Some(p) => (p.eigsh, eig_total / p.eigsh, max_rel_diff(&s.evals, &p.evals), p.peak_mb, p.assembly),
+                None => (f64::NAN, f64::NAN, f64::NAN, f64::NAN, f64::NAN),
+            };
+            println!(
+                "{:<16} {:>7} {:>4} {:>6.3} {:>6.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.0} {:>7.0e} {:>4} {:>8.3} {:>8.0} {:>6.3} {:>8.1e} {:>7.3}",
+                short, n, k, t_load, t_lap, stats.factor_seconds, stats.iterate_seconds, eig_total, floor, peak_mb, res, s.restarts, scipy, py_pk, ratio, diff, py_lap
+            );
+            if let Some(f) = json.as_mut() {
+                let row = serde_json::json!({
+                    "mesh": name, "n": n, "k": k, "threads": threads, "load_s": t_load, "laplacian_s": t_lap,
+                    "factor_s": stats.factor_seconds, "iterate_s": stats.iterate_seconds, "eigs_s": eig_total,
+                    "floor_s": floor, "per_block_solve_s": per_solve, "factor_nnz": stats.factor_nnz,
+                    "peak_rss_mb": peak_mb, "max_residual_rel": res, "restarts": s.restarts, "block_solves": s.block_solves,
+                    "scipy_eigsh_s": scipy, "scipy_assembly_s": py_lap, "scipy_peak_rss_mb": py_pk, "ratio_vs_scipy": ratio, "max_rel_eval_diff": diff,
+                });
+                writeln!(f, "{row}")?;
+            }
+        }
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    Ok(())
+}

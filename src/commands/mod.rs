@@ -1,0 +1,4 @@
+//! The subcommands.
+
+pub mod bench_eigs;
+pub mod eigs;

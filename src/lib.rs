@@ -1,0 +1,19 @@
+//! symflow's engine and command-line tool. The numerics live in `symflow-stages`; this crate
+//! resolves inputs, runs commands, measures, and writes outputs.
+
+pub mod commands;
+pub mod input;
+pub mod npy;
+pub mod rss;
+
+pub use symflow_stages as stages;
+
+/// Exit codes of the `symflow` binary.
+pub mod exit {
+    /// Success.
+    pub const OK: i32 = 0;
+    /// A run failed (an input could not be processed, a solver did not converge, …).
+    pub const FAILURE: i32 = 1;
+    /// Bad usage: unknown flags, invalid parameters, unreadable configuration.
+    pub const USAGE: i32 = 2;
+}
