@@ -2,7 +2,9 @@
 
 use std::path::Path;
 
-use symflow_stages::mesh::{clean, read_mesh, CleanOptions, Mesh, MeshError, MeshReport, ReadOptions};
+use symflow_stages::mesh::{
+    clean, read_mesh, CleanOptions, Mesh, MeshError, MeshReport, ReadOptions,
+};
 use symflow_stages::shapes::builtin;
 
 /// A loaded, cleaned mesh with what loading found.
@@ -25,8 +27,20 @@ pub fn is_builtin(arg: &str) -> bool {
 ///
 /// # Errors
 /// Reading or cleaning errors, naming the file and line.
-pub fn load_mesh(arg: &str, read: &ReadOptions, clean_opts: &CleanOptions) -> Result<Loaded, MeshError> {
-    let raw = if is_builtin(arg) { builtin(arg)?.mesh } else { read_mesh(Path::new(arg), read)? };
+pub fn load_mesh(
+    arg: &str,
+    read: &ReadOptions,
+    clean_opts: &CleanOptions,
+) -> Result<Loaded, MeshError> {
+    let raw = if is_builtin(arg) {
+        builtin(arg)?.mesh
+    } else {
+        read_mesh(Path::new(arg), read)?
+    };
     let (mesh, report) = clean(&raw, arg, clean_opts)?;
-    Ok(Loaded { name: arg.to_string(), mesh, report })
+    Ok(Loaded {
+        name: arg.to_string(),
+        mesh,
+        report,
+    })
 }

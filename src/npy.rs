@@ -7,7 +7,12 @@ use std::io::Write;
 ///
 /// # Errors
 /// I/O errors of `out`.
-pub fn write_f64_matrix(out: &mut impl Write, data: &[f64], rows: usize, cols: usize) -> std::io::Result<()> {
+pub fn write_f64_matrix(
+    out: &mut impl Write,
+    data: &[f64],
+    rows: usize,
+    cols: usize,
+) -> std::io::Result<()> {
     assert_eq!(data.len(), rows * cols, "data does not match its shape");
     let dict = format!("{{'descr': '<f8', 'fortran_order': True, 'shape': ({rows}, {cols}), }}");
     // magic (6) + version (2) + header length (2) + dict + padding + '\n', a multiple of 64.
@@ -33,7 +38,11 @@ mod tests {
         let hlen = u16::from_le_bytes([out[8], out[9]]) as usize;
         assert_eq!((10 + hlen) % 64, 0);
         let header = std::str::from_utf8(&out[10..10 + hlen]).unwrap();
-        assert!(header.contains("'shape': (3, 2)") && header.contains("'fortran_order': True") && header.ends_with('\n'));
+        assert!(
+            header.contains("'shape': (3, 2)")
+                && header.contains("'fortran_order': True")
+                && header.ends_with('\n')
+        );
         let body = &out[10 + hlen..];
         assert_eq!(body.len(), 48);
         assert_eq!(f64::from_le_bytes(body[40..48].try_into().unwrap()), 6.0);

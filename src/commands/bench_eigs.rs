@@ -68,7 +68,11 @@ fn basis_bytes(n: usize, k: usize, m: usize, b: usize, restarts: usize) -> f64 {
     let mut start = 0;
     let mm = m / b * b; // the first cycle fills whole blocks
     for cycle in 0..=restarts {
-        let end = if cycle == 0 { mm } else { start + (m - start) / b * b };
+        let end = if cycle == 0 {
+            mm
+        } else {
+            start + (m - start) / b * b
+        };
         let mut j = start;
         while j + b <= end {
             bytes += 4.0 * 8.0 * n as f64 * (j + b) as f64;
@@ -79,27 +83,52 @@ fn basis_bytes(n: usize, k: usize, m: usize, b: usize, restarts: usize) -> f64 {
     bytes
 }
 
-fn run_peer(args: &BenchEigsArgs, py: &PathBuf, mesh_file: &str, threads: usize, dir: &std::path::Path) -> anyhow::Result<HashMap<usize, PeerRow>> {
+fn run_peer(
+    args: &BenchEigsArgs,
+    py: &PathBuf,
+    mesh_file: &str,
+    threads: usize,
+    dir: &std::path::Path,
+) -> anyhow::Result<HashMap<usize, PeerRow>> {
     let prefix = dir.join("ref");
     let mut cmd = std::process::Command::new(py);
     cmd.arg(&args.peer_script).arg(mesh_file).arg("--k");
     for k in &args.k {
         cmd.arg(k.to_string());
     }
-    cmd.args(["--lap", "cotan", "--no-check", "--no-factor", "--save-prefix"]).arg(&prefix);
+    cmd.args([
+        "--lap",
+        "cotan",
+        "--no-check",
+        "--no-factor",
+        "--save-prefix",
+    ])
+    .arg(&prefix);
     let t = threads.to_string();
-    cmd.env("OPENBLAS_NUM_THREADS", &t).env("OMP_NUM_THREADS", &t).env("MKL_NUM_THREADS", &t);
-    cmd.env_remove("OPENBLAS_CORETYPE").env_remove("OPENBLAS_L2_SIZE");
-    let out = cmd.output().with_context(|| format!("cannot run the peer {}", py.display()))?;
+    cmd.env("OPENBLAS_NUM_THREADS", &t)
+        .env("OMP_NUM_THREADS", &t)
+        .env("MKL_NUM_THREADS", &t);
+    cmd.env_remove("OPENBLAS_CORETYPE")
+        .env_remove("OPENBLAS_L2_SIZE");
+    let out = cmd
+        .output()
+        .with_context(|| format!("cannot run the peer {}", py.display()))?;
     if !out.status.success() {
-        anyhow::bail!("the peer failed on {mesh_file}: {}", String::from_utf8_lossy(&out.stderr));
+        anyhow::bail!(
+            "the peer failed on {mesh_file}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
     let mut rows = HashMap::new();
     for line in String::from_utf8_lossy(&out.stdout).lines() {
-        let v: serde_json::Value = serde_json::from_str(line).with_context(|| format!("peer output: {line}"))?;
+        let v: serde_json::Value =
+            serde_json::from_str(line).with_context(|| format!("peer output: {line}"))?;
         let k = v["k"].as_u64().unwrap_or(0) as usize;
         let file = format!("{}_cotan_k{k}.txt", prefix.display());
-        let evals = std::fs::read_to_string(&file)?.lines().filter_map(|l| l.trim().parse().ok()).collect();
+        let evals = std::fs::read_to_string(&file)?
+            .lines()
+            .filter_map(|l| l.trim().parse().ok())
+            .collect();
         rows.insert(
             k,
             PeerRow {
@@ -116,8 +145,15 @@ fn run_peer(args: &BenchEigsArgs, py: &PathBuf, mesh_file: &str, threads: usize,
 /// Largest eigenvalue difference relative to the eigenvalue (the first non-zero one for the
 /// zero modes).
 fn max_rel_diff(ours: &[f64], theirs: &[f64]) -> f64 {
-    let floor = theirs.iter().copied().find(|&l| l > 1e-8 * theirs.last().copied().unwrap_or(1.0)).unwrap_or(1.0);
-    ours.iter().zip(theirs).map(|(a, b)| (a - b).abs() / b.abs().max(floor)).fold(0.0, f64::max)
+    let floor = theirs
+        .iter()
+        .copied()
+        .find(|&l| l > 1e-8 * theirs.last().copied().unwrap_or(1.0))
+        .unwrap_or(1.0);
+    ours.iter()
+        .zip(theirs)
+        .map(|(a, b)| (a - b).abs() / b.abs().max(floor))
+        .fold(0.0, f64::max)
 }
 
 /// Runs the benchmark and prints one row per (mesh, k).
@@ -133,7 +169,12 @@ pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Resu
     println!(
         "# symflow bench eigs: threads={threads}, read bandwidth {:.1} GB/s; peer: {}",
         bw / 1e9,
-        args.peer_python.as_ref().map_or("none".to_string(), |p| format!("{} (OPENBLAS_NUM_THREADS={threads}, OPENBLAS_CORETYPE/L2_SIZE unset)", p.display()))
+        args.peer_python
+            .as_ref()
+            .map_or("none".to_string(), |p| format!(
+                "{} (OPENBLAS_NUM_THREADS={threads}, OPENBLAS_CORETYPE/L2_SIZE unset)",
+                p.display()
+            ))
     );
     println!(
         "{:<16} {:>7} {:>4} {:>6} {:>6} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>4} {:>8} {:>8} {:>6} {:>8} {:>7}",
@@ -145,11 +186,23 @@ pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Resu
         let loaded = load_mesh(name, &ReadOptions::default(), &CleanOptions::default())?;
         let t_load = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
-        let ops = cotan_laplacian(&loaded.mesh, &LaplacianOptions { normalize_area: false, ..Default::default() })?;
+        let ops = cotan_laplacian(
+            &loaded.mesh,
+            &LaplacianOptions {
+                normalize_area: false,
+                ..Default::default()
+            },
+        )?;
         let t_lap = t1.elapsed().as_secs_f64();
         let n = loaded.mesh.n_verts();
-        let short = std::path::Path::new(name).file_name().map_or(name.clone(), |s| s.to_string_lossy().to_string());
-        let tmp = std::env::temp_dir().join(format!("symflow-bench-{}-{}", std::process::id(), short.replace(':', "_")));
+        let short = std::path::Path::new(name)
+            .file_name()
+            .map_or(name.clone(), |s| s.to_string_lossy().to_string());
+        let tmp = std::env::temp_dir().join(format!(
+            "symflow-bench-{}-{}",
+            std::process::id(),
+            short.replace(':', "_")
+        ));
         std::fs::create_dir_all(&tmp)?;
         let peer = match &args.peer_python {
             Some(py) => {
@@ -170,7 +223,9 @@ pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Resu
         let opts0 = EigsOptions::default();
         let sigma = opts0.shift / ops.mass.iter().sum::<f64>();
         let si = ShiftInvert::new(&ops, sigma, opts0.block_size, par)?;
-        let mut block = faer::Mat::<f64>::from_fn(n, opts0.block_size, |i, j| ((i * 7 + j * 13) % 101) as f64 / 101.0);
+        let mut block = faer::Mat::<f64>::from_fn(n, opts0.block_size, |i, j| {
+            ((i * 7 + j * 13) % 101) as f64 / 101.0
+        });
         let t = Instant::now();
         for _ in 0..5 {
             si.apply(block.as_mut());
@@ -179,20 +234,40 @@ pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Resu
         drop(si);
         for &k in &args.k {
             reset_peak_rss();
-            let opts = EigsOptions { k, ..Default::default() };
+            let opts = EigsOptions {
+                k,
+                ..Default::default()
+            };
             let (s, stats) = eigs_with_stats(&ops, &opts, par)?;
             let peak_mb = peak_rss_bytes().map_or(f64::NAN, |b| b as f64 / 1048576.0);
-            let res = s.residuals.iter().zip(&s.evals).map(|(r, l)| r / l.abs().max(1.0)).fold(0.0, f64::max);
+            let res = s
+                .residuals
+                .iter()
+                .zip(&s.evals)
+                .map(|(r, l)| r / l.abs().max(1.0))
+                .fold(0.0, f64::max);
             let eig_total = stats.factor_seconds + stats.iterate_seconds;
             let floor = match s.solver {
-                SolverUsed::ShiftInvert { block_size, subspace, .. } => {
-                    stats.factor_seconds + s.block_solves as f64 * per_solve + basis_bytes(n, k, subspace, block_size, s.restarts) / bw
+                SolverUsed::ShiftInvert {
+                    block_size,
+                    subspace,
+                    ..
+                } => {
+                    stats.factor_seconds
+                        + s.block_solves as f64 * per_solve
+                        + basis_bytes(n, k, subspace, block_size, s.restarts) / bw
                 }
                 SolverUsed::Dense => f64::NAN,
             };
             let p = peer.as_ref().and_then(|p| p.get(&k)).cloned();
             let (scipy, ratio, diff, py_pk, py_lap) = match &p {
-                Some(p) => (p.eigsh, eig_total / p.eigsh, max_rel_diff(&s.evals, &p.evals), p.peak_mb, p.assembly),
+                Some(p) => (
+                    p.eigsh,
+                    eig_total / p.eigsh,
+                    max_rel_diff(&s.evals, &p.evals),
+                    p.peak_mb,
+                    p.assembly,
+                ),
                 None => (f64::NAN, f64::NAN, f64::NAN, f64::NAN, f64::NAN),
             };
             println!(

@@ -81,14 +81,28 @@ impl From<Solver> for SolverKind {
 /// Loading, assembly, solver or output errors.
 pub fn run(args: &EigsArgs, par: faer::Par) -> anyhow::Result<()> {
     let t0 = Instant::now();
-    let loaded = load_mesh(&args.mesh, &ReadOptions::default(), &CleanOptions::default())?;
+    let loaded = load_mesh(
+        &args.mesh,
+        &ReadOptions::default(),
+        &CleanOptions::default(),
+    )?;
     let t_load = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let lap = LaplacianOptions { mass: args.mass.into(), normalize_area: !args.no_normalize_area };
-    let ops = cotan_laplacian(&loaded.mesh, &lap).map_err(|e| anyhow::anyhow!("{}: {e}", args.mesh))?;
+    let lap = LaplacianOptions {
+        mass: args.mass.into(),
+        normalize_area: !args.no_normalize_area,
+    };
+    let ops =
+        cotan_laplacian(&loaded.mesh, &lap).map_err(|e| anyhow::anyhow!("{}: {e}", args.mesh))?;
     let t_lap = t1.elapsed().as_secs_f64();
-    let opts = EigsOptions { k: args.k, shift: args.shift, solver: args.solver.into(), ..Default::default() };
-    let (spectrum, stats) = eigs_with_stats(&ops, &opts, par).map_err(|e| anyhow::anyhow!("{}: {e}", args.mesh))?;
+    let opts = EigsOptions {
+        k: args.k,
+        shift: args.shift,
+        solver: args.solver.into(),
+        ..Default::default()
+    };
+    let (spectrum, stats) =
+        eigs_with_stats(&ops, &opts, par).map_err(|e| anyhow::anyhow!("{}: {e}", args.mesh))?;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     for l in &spectrum.evals {
@@ -96,11 +110,19 @@ pub fn run(args: &EigsArgs, par: faer::Par) -> anyhow::Result<()> {
     }
     out.flush()?;
     if let Some(path) = &args.vectors {
-        let mut f = std::io::BufWriter::new(std::fs::File::create(path).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", path.display()))?);
+        let mut f = std::io::BufWriter::new(
+            std::fs::File::create(path)
+                .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", path.display()))?,
+        );
         crate::npy::write_f64_matrix(&mut f, &spectrum.evecs, spectrum.n_verts, spectrum.k)?;
         f.flush()?;
     }
-    let max_res = spectrum.residuals.iter().zip(&spectrum.evals).map(|(r, l)| r / l.abs().max(1.0)).fold(0.0, f64::max);
+    let max_res = spectrum
+        .residuals
+        .iter()
+        .zip(&spectrum.evals)
+        .map(|(r, l)| r / l.abs().max(1.0))
+        .fold(0.0, f64::max);
     eprintln!(
         "{}: {} vertices, {} faces; load {:.3}s, laplacian {:.3}s, factor {:.3}s, eigensolve {:.3}s; {:?}, {} restarts, {} block solves, max residual/max(1,λ) {:.1e}",
         args.mesh,

@@ -60,7 +60,11 @@ pub struct EigsStats {
 ///
 /// # Errors
 /// As [`eigs`].
-pub fn eigs_with_stats(ops: &Operators, opts: &EigsOptions, par: Par) -> Result<(Spectrum, EigsStats), EigsError> {
+pub fn eigs_with_stats(
+    ops: &Operators,
+    opts: &EigsOptions,
+    par: Par,
+) -> Result<(Spectrum, EigsStats), EigsError> {
     let mut stats = EigsStats::default();
     let n = ops.n_verts();
     let param = |field, reason: &str| {
@@ -158,7 +162,17 @@ pub fn eigs_with_stats(ops: &Operators, opts: &EigsOptions, par: Par) -> Result<
             res.block_solves,
         )
     };
-    let spectrum = finish(ops, k, opts.k, evals, Phi, solver, restarts, block_solves, notes)?;
+    let spectrum = finish(
+        ops,
+        k,
+        opts.k,
+        evals,
+        Phi,
+        solver,
+        restarts,
+        block_solves,
+        notes,
+    )?;
     stats.iterate_seconds = t_start.elapsed().as_secs_f64() - stats.factor_seconds;
     Ok((spectrum, stats))
 }

@@ -7,7 +7,7 @@ use crate::mesh::{Mesh, MeshError, MeshErrorKind};
 pub const BUILTIN_NAMES: &[(&str, &str)] = &[
     (
         "creature[:H]",
-        "symmetric four-legged creature, grid spacing H (default 0.03, ~6k vertices)",
+        "symmetric four-legged creature, grid spacing H in [0.01, 0.035] (default 0.03, 7 544 vertices)",
     ),
     (
         "icosphere[:LEVEL]",
@@ -70,7 +70,7 @@ pub fn builtin(spec: &str) -> Result<Builtin, MeshError> {
     };
     Ok(match name {
         "creature" => {
-            let c = creature(num(0.03, 0.008, 0.1)?);
+            let c = creature(num(0.03, 0.01, 0.035)?);
             Builtin {
                 mesh: c.mesh.clone(),
                 creature: Some(c),

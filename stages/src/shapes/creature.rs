@@ -66,21 +66,24 @@ fn capsule(p: [f64; 3], a: [f64; 3], b: [f64; 3], r: f64) -> f64 {
 
 /// The creature's signed distance (approximate away from the surface, exact in sign).
 pub fn creature_sdf(p: [f64; 3]) -> f64 {
+    // Constants are kept off the grid lines of usual spacings, so no grid point lies exactly on
+    // the surface (which would make surface nets produce coincident vertices).
     let [x, y, z] = p;
-    let (ax, ay, az) = (0.32, 0.26, 0.7);
+    let (ax, ay, az) = (0.3217, 0.2613, 0.7031);
     let q = ((x / ax).powi(2) + (y / ay).powi(2) + (z / az).powi(2)).sqrt();
     let body = (q - 1.0) * ay;
     let mut legs = f64::INFINITY;
     for (sx, sz) in [(-1.0, 1.0), (1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)] {
-        let (lx, lz) = (sx * 0.2, sz * 0.45);
-        legs = legs.min(capsule(p, [lx, -0.05, lz], [lx, -0.9, lz], 0.09));
+        let (lx, lz) = (sx * 0.2037, sz * 0.4519);
+        legs = legs.min(capsule(p, [lx, -0.0513, lz], [lx, -0.9041, lz], 0.0913));
     }
-    let head = ((x * x) + (y - 0.3).powi(2) + (z - 0.85).powi(2)).sqrt() - 0.22;
-    let tail = capsule(p, [0.0, 0.05, -0.6], [0.0, 0.4, -1.05], 0.045);
-    smin(smin(smin(body, legs, 0.08), head, 0.1), tail, 0.06)
+    let head = ((x * x) + (y - 0.3017).powi(2) + (z - 0.8523).powi(2)).sqrt() - 0.2211;
+    let tail = capsule(p, [0.0, 0.0507, -0.6013], [0.0, 0.4019, -1.0307], 0.0617);
+    smin(smin(smin(body, legs, 0.15), head, 0.15), tail, 0.1)
 }
 
-/// Builds the creature with grid spacing `h` (0.03 gives about 6 000 vertices).
+/// Builds the creature with grid spacing `h` (0.03 gives about 7 000 vertices; spacings above
+/// 0.04 are too coarse for the tail).
 ///
 /// # Panics
 /// If the construction's symmetry invariants fail (a bug, not an input problem).
@@ -90,9 +93,9 @@ pub fn creature(h: f64) -> Creature {
         n + (n % 2) // even: the mid-plane passes through cell centres
     };
     let grid = Grid {
-        n: [n_for(0.45), n_for(0.85), n_for(1.25)],
+        n: [n_for(0.45), n_for(0.95), n_for(1.25)],
         h,
-        y_offset: -0.12,
+        y_offset: -0.2,
     };
     let net = surface_nets(&grid, &creature_sdf);
     let m = grid.cells();
@@ -197,7 +200,7 @@ mod tests {
 
     #[test]
     fn mirror_is_an_exact_involution_and_legs_map_exactly() {
-        let c = creature(0.05);
+        let c = creature(0.035);
         let nv = c.mesh.n_verts();
         assert!(nv > 1500, "{nv}");
         for v in 0..nv {

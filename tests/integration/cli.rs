@@ -1,0 +1,74 @@
+//! The `symflow` binary: stdout data, stderr logs, exit codes.
+
+use std::process::Command;
+
+fn symflow() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_symflow"))
+}
+
+#[test]
+fn eigs_prints_k_eigenvalues_and_writes_npy() {
+    let dir = std::env::temp_dir().join(format!("symflow-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let npy = dir.join("phi.npy");
+    let out = symflow()
+        .args([
+            "eigs",
+            "builtin:icosphere:3",
+            "-k",
+            "16",
+            "--no-normalize-area",
+            "--vectors",
+        ])
+        .arg(&npy)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let evals: Vec<f64> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| l.parse().unwrap())
+        .collect();
+    assert_eq!(evals.len(), 16);
+    assert!(
+        (evals[1] - 2.0).abs() < 0.05 && (evals[15] - 12.0).abs() < 0.3,
+        "{evals:?}"
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("642 vertices") && stderr.contains("eigensolve"),
+        "{stderr}"
+    );
+    let bytes = std::fs::read(&npy).unwrap();
+    let hlen = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    assert!(std::str::from_utf8(&bytes[10..10 + hlen])
+        .unwrap()
+        .contains("'shape': (642, 16)"));
+    assert_eq!(bytes.len(), 10 + hlen + 642 * 16 * 8);
+}
+
+#[test]
+fn errors_have_messages_and_documented_exit_codes() {
+    let out = symflow()
+        .args(["eigs", "/nonexistent/x.off"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr)
+        .contains("symflow: error: /nonexistent/x.off: cannot read the file"));
+    let out = symflow().args(["eigs", "builtin:dragon"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr)
+        .contains("unknown built-in shape `dragon` (known: creature[:H], icosphere[:LEVEL]"));
+    let out = symflow()
+        .args(["eigs", "builtin:creature", "--frobnicate"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = symflow().arg("--help").output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout).contains("Exit codes:"));
+}

@@ -1,0 +1,8 @@
+//! symflow's integration tests: one binary (one link step).
+
+mod cli;
+mod loaders;
+mod operators;
+mod shared_data;
+mod spectra;
+mod support;

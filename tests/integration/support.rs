@@ -1,0 +1,128 @@
+//! Shared helpers: the shared-data location and its skip/require policy, fixtures, asserts.
+
+use std::path::PathBuf;
+
+use symflow::stages::eigs::{eigs, EigsOptions, Spectrum};
+use symflow::stages::laplacian::{cotan_laplacian, LaplacianOptions, Operators};
+use symflow::stages::mesh::Mesh;
+use symflow::stages::shapes;
+
+/// `../shared/data` beside the checkout (or `SYMFLOW_DATA`). `None` (with a visible message)
+/// when absent; a panic when absent under `SYMFLOW_REQUIRE_DATA=1`.
+pub fn data_dir(test: &str) -> Option<PathBuf> {
+    let dir = std::env::var_os("SYMFLOW_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
+    if dir.join("README.md").exists() {
+        return Some(dir);
+    }
+    if std::env::var("SYMFLOW_REQUIRE_DATA").as_deref() == Ok("1") {
+        panic!(
+            "{test}: shared data not found at {} and SYMFLOW_REQUIRE_DATA=1",
+            dir.display()
+        );
+    }
+    eprintln!(
+        "SKIPPED {test}: shared data not found at {} (set SYMFLOW_DATA)",
+        dir.display()
+    );
+    None
+}
+
+/// Every mesh file under the shared data, sorted.
+pub fn shared_meshes(dir: &std::path::Path) -> Vec<PathBuf> {
+    fn walk(d: &std::path::Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if matches!(
+                p.extension().and_then(|e| e.to_str()),
+                Some("off" | "obj" | "ply")
+            ) {
+                out.push(p);
+            }
+        }
+    }
+    let mut v = Vec::new();
+    walk(dir, &mut v);
+    v.sort();
+    v
+}
+
+/// Small generated fixtures with a name.
+pub fn fixtures() -> Vec<(&'static str, Mesh)> {
+    vec![
+        ("icosphere3", shapes::icosphere(3)),
+        ("torus", shapes::torus(1.0, 0.4, 40, 20)),
+        ("capsule", shapes::capsule(0.5, 1.0, 32, 8, 16)),
+        ("patch", shapes::square_patch(24)),
+        ("creature", shapes::creature(0.035).mesh),
+    ]
+}
+
+pub fn ops(mesh: &Mesh, normalize: bool) -> Operators {
+    cotan_laplacian(
+        mesh,
+        &LaplacianOptions {
+            normalize_area: normalize,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+pub fn spectrum(ops: &Operators, k: usize) -> Spectrum {
+    eigs(
+        ops,
+        &EigsOptions {
+            k,
+            ..Default::default()
+        },
+        faer::Par::Seq,
+    )
+    .unwrap()
+}
+
+/// Relative difference of eigenvalue lists, with the first non-zero eigenvalue as the floor
+/// for zero modes.
+pub fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
+    let floor = b.iter().copied().find(|&l| l > 1e-8).unwrap_or(1.0);
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs() / y.abs().max(floor))
+        .fold(0.0, f64::max)
+}
+
+/// Checks the solver's contract: ascending, M-orthonormal to 1e-8, residuals < 1e-8·max(1, λ).
+pub fn assert_spectrum_contract(name: &str, ops: &Operators, s: &Spectrum) {
+    assert!(
+        s.evals.windows(2).all(|w| w[0] <= w[1]),
+        "{name}: not ascending"
+    );
+    assert!(
+        s.evals[0].abs() < 1e-8 * s.evals[s.k - 1].max(1.0),
+        "{name}: λ0 = {}",
+        s.evals[0]
+    );
+    for (i, (&r, &l)) in s.residuals.iter().zip(&s.evals).enumerate() {
+        assert!(
+            r < 1e-8 * l.abs().max(1.0),
+            "{name}: residual {r:e} of pair {i} (λ = {l})"
+        );
+    }
+    let mut worst: f64 = 0.0;
+    for i in 0..s.k {
+        for j in 0..=i {
+            let g: f64 = s
+                .evec(i)
+                .iter()
+                .zip(s.evec(j))
+                .zip(&ops.mass)
+                .map(|((a, b), m)| a * m * b)
+                .sum();
+            worst = worst.max((g - if i == j { 1.0 } else { 0.0 }).abs());
+        }
+    }
+    assert!(worst < 1e-8, "{name}: ΦᵀMΦ − I = {worst:e}");
+}
