@@ -34,6 +34,12 @@ pub struct EigsArgs {
     /// Shift, relative to the total area (σ = shift / area).
     #[arg(long, default_value_t = -0.01, allow_hyphen_values = true)]
     pub shift: f64,
+    /// Block size of the Krylov method.
+    #[arg(long, default_value_t = EigsOptions::default().block_size)]
+    pub block_size: usize,
+    /// Krylov subspace dimension (0: automatic, max(2k, k + 4·block) + block).
+    #[arg(long, default_value_t = 0)]
+    pub subspace: usize,
 }
 
 /// `--mass` values.
@@ -99,6 +105,8 @@ pub fn run(args: &EigsArgs, par: faer::Par) -> anyhow::Result<()> {
         k: args.k,
         shift: args.shift,
         solver: args.solver.into(),
+        block_size: args.block_size,
+        subspace: args.subspace,
         ..Default::default()
     };
     let (spectrum, stats) =

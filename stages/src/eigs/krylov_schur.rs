@@ -23,7 +23,18 @@ pub(crate) struct KrylovResult {
     pub block_solves: usize,
 }
 
+/// How each new block is orthogonalized against the basis.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Orthogonalization {
+    /// Block-Lanczos local pass, then one full Gram–Schmidt pass (reads the basis twice).
+    #[default]
+    LocalThenFull,
+    /// Classical Gram–Schmidt twice over the whole basis (reads it three times, fused).
+    Cgs2,
+}
+
 pub(crate) struct KrylovParams {
+    pub orthogonalization: Orthogonalization,
     pub n: usize,
     pub k: usize,
     pub block: usize,
@@ -78,16 +89,148 @@ fn subtract_projection(W: MatMut<'_, f64>, i: usize, c: usize) -> f64 {
     r
 }
 
-/// `W ← W − Q (Qᵀ W)` twice; returns the accumulated coefficients `(q, c)`.
+/// Rows per chunk of the fused pass: a chunk of `Q` (rows × up to a few hundred columns)
+/// stays in L2 cache between its two uses.
+const FUSE_ROWS: usize = 256;
+
+/// `W ← W − Q (Qᵀ W)` twice (classical Gram–Schmidt with reorthogonalization); returns the
+/// accumulated coefficients `(q, c)`.
+///
+/// The basis is read three times, not four: the first update `W −= Q c₁` and the second
+/// product `c₂ = Qᵀ W` are fused over row chunks of `Q` that stay in cache. With `Par::Rayon`
+/// the fused pass runs on disjoint row ranges in parallel.
 fn project_out(Q: MatRef<'_, f64>, mut W: MatMut<'_, f64>, par: Par) -> Mat<f64> {
+    let mut c1 = Mat::<f64>::zeros(Q.ncols(), W.ncols());
+    matmul(c1.as_mut(), Accum::Replace, Q.transpose(), W.rb(), 1.0, par);
+    let threads = match par {
+        Par::Seq => 1,
+        Par::Rayon(t) => t.get(),
+    };
+    let c2 = fused_update_and_product(Q, W.rb_mut(), c1.as_ref(), threads);
+    matmul(W.rb_mut(), Accum::Add, Q, c2.as_ref(), -1.0, par);
+    c1 + c2
+}
+
+/// Block Lanczos step with full reorthogonalization: `W ← W − Q (Qᵀ W)` in two passes,
+/// the first against the columns `local..` only (in exact arithmetic `Qᵀ B q_j` vanishes
+/// outside the last two blocks and, right after a restart, the arrowhead), the second a full
+/// classical Gram–Schmidt pass that restores orthogonality to rounding. Reads the basis twice.
+/// Returns the coefficients `(q, c)`.
+fn project_out_local_then_full(
+    Q: MatRef<'_, f64>,
+    mut W: MatMut<'_, f64>,
+    local: usize,
+    par: Par,
+) -> Mat<f64> {
+    let q_loc = Q.subcols(local, Q.ncols() - local);
+    let mut c_loc = Mat::<f64>::zeros(q_loc.ncols(), W.ncols());
+    matmul(
+        c_loc.as_mut(),
+        Accum::Replace,
+        q_loc.transpose(),
+        W.rb(),
+        1.0,
+        par,
+    );
+    matmul(W.rb_mut(), Accum::Add, q_loc, c_loc.as_ref(), -1.0, par);
     let mut h = Mat::<f64>::zeros(Q.ncols(), W.ncols());
-    let mut c = Mat::<f64>::zeros(Q.ncols(), W.ncols());
-    for _ in 0..2 {
-        matmul(c.as_mut(), Accum::Replace, Q.transpose(), W.rb(), 1.0, par);
-        matmul(W.rb_mut(), Accum::Add, Q, c.as_ref(), -1.0, par);
-        h += &c;
-    }
+    matmul(h.as_mut(), Accum::Replace, Q.transpose(), W.rb(), 1.0, par);
+    matmul(W.rb_mut(), Accum::Add, Q, h.as_ref(), -1.0, par);
+    let mut h_loc = h.as_mut().subrows_mut(local, Q.ncols() - local);
+    h_loc += &c_loc;
     h
+}
+
+/// For each row chunk: `W_r −= Q_r c1`, then `c2 += Q_rᵀ W_r`; returns `c2`. Splits the rows
+/// over `threads` (each part sums its own `c2`).
+fn fused_update_and_product(
+    Q: MatRef<'_, f64>,
+    W: MatMut<'_, f64>,
+    c1: MatRef<'_, f64>,
+    threads: usize,
+) -> Mat<f64> {
+    let n = Q.nrows();
+    if threads > 1 && n >= 2 * FUSE_ROWS {
+        let half = (n / 2) / FUSE_ROWS * FUSE_ROWS;
+        let (q_top, q_bot) = Q.split_at_row(half);
+        let (w_top, w_bot) = W.split_at_row_mut(half);
+        let (a, b) = rayon::join(
+            || fused_update_and_product(q_top, w_top, c1, threads / 2),
+            || fused_update_and_product(q_bot, w_bot, c1, threads - threads / 2),
+        );
+        return a + b;
+    }
+    let mut W = W;
+    let mut c2 = Mat::<f64>::zeros(Q.ncols(), W.ncols());
+    let mut r0 = 0;
+    while r0 < n {
+        let rows = FUSE_ROWS.min(n - r0);
+        let q = Q.subrows(r0, rows);
+        let mut w = W.rb_mut().subrows_mut(r0, rows);
+        matmul(w.rb_mut(), Accum::Add, q, c1, -1.0, Par::Seq);
+        matmul(
+            c2.as_mut(),
+            Accum::Add,
+            q.transpose(),
+            w.rb(),
+            1.0,
+            Par::Seq,
+        );
+        r0 += rows;
+    }
+    c2
+}
+
+/// Cholesky QR, twice (CholQR2): `W ← W R⁻¹` with `RᵀR = WᵀW`, which is BLAS-3 and reads `W`
+/// a few times. Returns `None` (leaving `W` untouched) when `W` is numerically rank deficient
+/// relative to `reference` (then the Gram–Schmidt path with replacement directions is taken).
+fn cholesky_qr2(W: MatMut<'_, f64>, reference: &[f64], par: Par) -> Option<Mat<f64>> {
+    let b = W.ncols();
+    let mut Wc = W.to_owned();
+    let mut R_total = Mat::<f64>::identity(b, b);
+    for pass in 0..2 {
+        let mut G = Mat::<f64>::zeros(b, b);
+        matmul(
+            G.as_mut(),
+            Accum::Replace,
+            Wc.transpose(),
+            Wc.as_ref(),
+            1.0,
+            par,
+        );
+        let llt = G.llt(Side::Lower).ok()?;
+        let Rt = llt.L(); // G = Rᵀ R with R = Lᵀ
+        if pass == 0 {
+            // Rank checks: against the column norms before projection (as the Gram–Schmidt
+            // path), and the conditioning of W itself (CholQR2 is accurate up to κ ≈ 1e8).
+            let largest = (0..b).map(|c| Rt[(c, c)]).fold(0.0, f64::max);
+            for c in 0..b {
+                let r = Rt[(c, c)];
+                if !(r > 1e-10 * reference[c] && r > 1e-6 * largest) {
+                    return None;
+                }
+            }
+        }
+        // Wc ← Wc R⁻¹ with R = Lᵀ, i.e. solve L Wc_newᵀ = Wcᵀ.
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+            Rt,
+            Wc.as_mut().transpose_mut(),
+            par,
+        );
+        let mut Rn = Mat::<f64>::zeros(b, b);
+        matmul(
+            Rn.as_mut(),
+            Accum::Replace,
+            Rt.transpose(),
+            R_total.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        R_total = Rn;
+    }
+    let mut W = W;
+    W.copy_from(&Wc);
+    Some(R_total)
 }
 
 /// Orthonormalizes the columns of `W` (already orthogonal to `Q`) among themselves, returning
@@ -161,25 +304,49 @@ pub(crate) fn krylov_schur(op: &mut dyn FnMut(MatMut<'_, f64>), p: &KrylovParams
         orthonormalize_block(q.rb(), w.subcols_mut(0, b), &ones, &mut rng, p.par);
     }
     let mut j = 0;
+    // First basis column coupled to the next block in exact arithmetic (see
+    // `project_out_local_then_full`): 0 at the start and right after a restart.
+    let mut local_from = 0;
     let mut restarts = 0;
     let mut block_solves = 0;
     let mut W = Mat::<f64>::zeros(n, b);
+    // Seconds per phase: operator, projection, in-block QR, Rayleigh–Ritz, restart.
+    let mut phase = [0.0f64; 5];
+    let tick = std::time::Instant::now;
     loop {
         while j + b <= m {
+            let t = tick();
             W.copy_from(V.subcols(j, b));
             op(W.as_mut());
             block_solves += 1;
+            phase[0] += t.elapsed().as_secs_f64();
+            let t = tick();
             let reference: Vec<f64> = (0..b)
                 .map(|c| dot(col(W.as_ref(), c), col(W.as_ref(), c)).sqrt())
                 .collect();
             let jb = j + b;
-            let h = project_out(V.subcols(0, jb), W.as_mut(), p.par);
+            let h = match p.orthogonalization {
+                Orthogonalization::Cgs2 => project_out(V.subcols(0, jb), W.as_mut(), p.par),
+                Orthogonalization::LocalThenFull => {
+                    project_out_local_then_full(V.subcols(0, jb), W.as_mut(), local_from, p.par)
+                }
+            };
+            local_from = j;
             H.submatrix_mut(0, j, jb, b).copy_from(&h);
-            let R = orthonormalize_block(V.subcols(0, jb), W.as_mut(), &reference, &mut rng, p.par);
+            phase[1] += t.elapsed().as_secs_f64();
+            let t = tick();
+            let R = match cholesky_qr2(W.as_mut(), &reference, p.par) {
+                Some(R) => R,
+                None => {
+                    orthonormalize_block(V.subcols(0, jb), W.as_mut(), &reference, &mut rng, p.par)
+                }
+            };
             V.subcols_mut(jb, b).copy_from(&W);
             H.submatrix_mut(jb, j, b, b).copy_from(&R);
+            phase[2] += t.elapsed().as_secs_f64();
             j = jb;
         }
+        let t = tick();
         let mm = j;
         // Rayleigh quotient, symmetrized, and its eigenpairs in descending order.
         let Hm = H.submatrix(0, 0, mm, mm);
@@ -206,6 +373,8 @@ pub(crate) fn krylov_schur(op: &mut dyn FnMut(MatMut<'_, f64>), p: &KrylovParams
             .filter(|&i| resid[i] <= p.tol * theta[i].abs())
             .count();
         tracing::debug!(restarts, converged, k, "krylov-schur restart");
+        phase[3] += t.elapsed().as_secs_f64();
+        let t = tick();
         if converged == k || restarts >= p.max_restarts {
             let mut Y = Mat::<f64>::zeros(n, k);
             matmul(
@@ -215,6 +384,15 @@ pub(crate) fn krylov_schur(op: &mut dyn FnMut(MatMut<'_, f64>), p: &KrylovParams
                 S.subcols(0, k),
                 1.0,
                 p.par,
+            );
+            phase[4] += t.elapsed().as_secs_f64();
+            tracing::debug!(
+                operator_s = phase[0],
+                projection_s = phase[1],
+                block_qr_s = phase[2],
+                rayleigh_ritz_s = phase[3],
+                restart_s = phase[4],
+                "krylov-schur phases"
             );
             return KrylovResult {
                 theta: theta[..k].to_vec(),
@@ -252,6 +430,8 @@ pub(crate) fn krylov_schur(op: &mut dyn FnMut(MatMut<'_, f64>), p: &KrylovParams
         H.submatrix_mut(keep, 0, b, keep)
             .copy_from(ES.subcols(0, keep));
         j = keep;
+        local_from = 0;
         restarts += 1;
+        phase[4] += t.elapsed().as_secs_f64();
     }
 }

@@ -7,7 +7,7 @@ mod options;
 mod shift_invert;
 mod solve;
 
-pub use krylov_schur::restart_keep;
+pub use krylov_schur::{restart_keep, Orthogonalization};
 pub use options::{EigsError, EigsOptions, SolverKind, SolverUsed, Spectrum};
 pub use shift_invert::ShiftInvert;
 pub use solve::{eigs, eigs_with_stats, stiffness_mul, EigsStats};

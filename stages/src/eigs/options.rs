@@ -38,6 +38,8 @@ pub struct EigsOptions {
     pub solver: SolverKind,
     /// Seed of the start block (results are deterministic for a fixed seed and thread count).
     pub seed: u64,
+    /// Orthogonalization of new Krylov blocks.
+    pub orthogonalization: super::Orthogonalization,
 }
 
 impl Default for EigsOptions {
@@ -51,6 +53,7 @@ impl Default for EigsOptions {
             max_restarts: 500,
             solver: SolverKind::Auto,
             seed: 0x5EED,
+            orthogonalization: super::Orthogonalization::LocalThenFull,
         }
     }
 }

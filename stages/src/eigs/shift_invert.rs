@@ -26,7 +26,8 @@ pub struct ShiftInvert {
     sqrt_mass: Vec<f64>,
     /// The absolute shift σ.
     pub sigma: f64,
-    stack: std::cell::RefCell<MemBuffer>,
+    /// One solve workspace per thread of `par`; solves of column groups run in parallel.
+    stacks: Vec<std::sync::Mutex<MemBuffer>>,
     block: usize,
 }
 
@@ -80,8 +81,10 @@ impl ShiftInvert {
         let scratch = symbolic
             .factorize_numeric_llt_scratch::<f64>(par, Default::default())
             .or(symbolic.solve_in_place_scratch::<f64>(block, Par::Seq));
-        let mut mem = MemBuffer::try_new(scratch)
-            .map_err(|e| fail(format!("workspace allocation failed: {e:?}")))?;
+        let alloc = |req| {
+            MemBuffer::try_new(req).map_err(|e| fail(format!("workspace allocation failed: {e:?}")))
+        };
+        let mut mem = alloc(scratch)?;
         let mut lvalues = vec![0.0; symbolic.len_val()];
         symbolic
             .factorize_numeric_llt(
@@ -95,12 +98,22 @@ impl ShiftInvert {
             )
             .map_err(|e| fail(format!("{e}")))?;
         let sqrt_mass = ops.mass.iter().map(|m| m.sqrt()).collect();
+        let threads = match par {
+            Par::Seq => 1,
+            Par::Rayon(t) => t.get().min(block.max(1)),
+        };
+        let mut stacks = vec![std::sync::Mutex::new(mem)];
+        for _ in 1..threads {
+            stacks.push(std::sync::Mutex::new(alloc(
+                symbolic.solve_in_place_scratch::<f64>(block, Par::Seq),
+            )?));
+        }
         Ok(Self {
             symbolic,
             values: lvalues,
             sqrt_mass,
             sigma,
-            stack: std::cell::RefCell::new(mem),
+            stacks,
             block,
         })
     }
@@ -110,11 +123,29 @@ impl ShiftInvert {
         self.values.len()
     }
 
-    /// Solves `(L − σM) X = RHS` in place; `rhs` is `(n_verts, c)` with `c ≤ block`.
+    /// Solves `(L − σM) X = RHS` in place; `rhs` is `(n_verts, c)` with `c ≤ block`. Each
+    /// triangular solve is sequential; column groups are solved on parallel threads when the
+    /// factorization was built with `Par::Rayon`.
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
         assert!(rhs.ncols() <= self.block, "solve wider than the workspace");
+        self.solve_columns(rhs, 0, self.stacks.len());
+    }
+
+    fn solve_columns(&self, rhs: MatMut<'_, f64>, first_stack: usize, n_stacks: usize) {
+        if n_stacks > 1 && rhs.ncols() > 1 {
+            let half = n_stacks / 2;
+            let split = rhs.ncols() * half / n_stacks;
+            let (left, right) = rhs.split_at_col_mut(split.max(1));
+            rayon::join(
+                || self.solve_columns(left, first_stack, half),
+                || self.solve_columns(right, first_stack + half, n_stacks - half),
+            );
+            return;
+        }
         let llt = LltRef::new(&self.symbolic, &self.values);
-        let mut mem = self.stack.borrow_mut();
+        let mut mem = self.stacks[first_stack]
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
         llt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut mem));
     }
 

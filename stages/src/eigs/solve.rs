@@ -130,6 +130,7 @@ pub fn eigs_with_stats(
         stats.factor_seconds = t0.elapsed().as_secs_f64();
         stats.factor_nnz = si.factor_nnz();
         let params = KrylovParams {
+            orthogonalization: opts.orthogonalization,
             n,
             k,
             block: b,
