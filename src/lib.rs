@@ -2,9 +2,13 @@
 //! resolves inputs, runs commands, measures, and writes outputs.
 
 pub mod commands;
+pub mod engine;
 pub mod input;
 pub mod npy;
+pub mod profile;
+pub mod progress;
 pub mod rss;
+pub mod store;
 
 pub use symflow_stages as stages;
 

@@ -1,19 +1,23 @@
 //! The `symflow` command-line tool.
 
 use clap::{Parser, Subcommand};
-use symflow::commands::{bench_eigs, eigs};
+use symflow::commands::{bench_eigs, eigs, run};
 use symflow::exit;
 
 const AFTER_HELP: &str = "\
 Exit codes:
   0  success
-  1  a run failed (unreadable mesh, solver did not converge, I/O error)
-  2  bad usage (unknown flag, invalid value)
+  1  a run failed (an item failed, unreadable mesh, solver did not converge, I/O error)
+  2  bad usage (unknown flag, invalid value, pipeline or profile errors)
+  130 interrupted twice with Ctrl-C
 
 Data goes to stdout, logs and timings to stderr; RUST_LOG (e.g. RUST_LOG=debug) or -v/-q set
 the log level.
 
 Examples:
+  symflow run default builtin:creature --out out
+  symflow run pipelines/symmetry.ron ../shared/data/tosca_5k/meshes --out runs/tosca --jobs 2
+  symflow plan default mesh.off --set spec.k=50
   symflow eigs builtin:creature -k 50
   symflow eigs shape.off -k 100 --vectors phi.npy
   symflow bench eigs mesh1.off mesh2.off --k 50 100 200 --threads 1";
@@ -37,6 +41,30 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Runs a pipeline over meshes, resuming from checkpoints: only what has no valid
+    /// checkpoint is computed.
+    Run(run::PipelineArgs),
+    /// Prints, for each item and node, whether it would be a cache hit or run, and why;
+    /// runs nothing.
+    Plan(run::PipelineArgs),
+    /// Checks a pipeline file (kinds, params, ports, types, cycles) without running it.
+    Validate {
+        /// The pipeline file, or `default`.
+        pipeline: String,
+        /// Parameter overrides, checked too.
+        #[arg(long = "set", value_name = "NODE.PARAM=VALUE")]
+        set: Vec<String>,
+    },
+    /// Lists every stage kind with its ports and default params.
+    Stages,
+    /// Prints a pipeline's DAG as Graphviz dot or Mermaid.
+    Dag {
+        /// The pipeline file, or `default`.
+        pipeline: String,
+        /// Output format.
+        #[arg(long, value_parser = ["dot", "mermaid"], default_value = "dot")]
+        format: String,
+    },
     /// The smallest eigenpairs of a mesh's Laplace–Beltrami operator (eigenvalues on stdout).
     Eigs(eigs::EigsArgs),
     /// Benchmarks (release builds): `symflow bench eigs MESH...`.
@@ -89,6 +117,30 @@ fn main() {
         faer::Par::rayon(threads)
     };
     let result = match &cli.command {
+        Command::Run(args) => match run::run(args, threads, par, cli.quiet) {
+            Ok(true) => Ok(()),
+            Ok(false) => std::process::exit(exit::FAILURE),
+            Err(e) => Err(e),
+        },
+        Command::Plan(args) => run::explain(args),
+        Command::Validate { pipeline, set } => run::load_plan(pipeline, set, 1).map(|p| {
+            println!(
+                "{}: ok, {} nodes: {}",
+                p.source.name,
+                p.nodes.len(),
+                p.nodes
+                    .iter()
+                    .map(|n| format!("{} ({})", n.id, n.stage.kind()))
+                    .collect::<Vec<_>>()
+                    .join(" -> ")
+            );
+        }),
+        Command::Stages => {
+            print!("{}", symflow::engine::registry::describe());
+            Ok(())
+        }
+        Command::Dag { pipeline, format } => run::load_plan(pipeline, &[], 1)
+            .map(|p| print!("{}", run::dag(&p, format == "mermaid"))),
         Command::Eigs(args) => eigs::run(args, par),
         Command::Bench(BenchCommand::Eigs(args)) => bench_eigs::run(args, par, threads),
         Command::Shapes => {
@@ -100,6 +152,7 @@ fn main() {
     };
     if let Err(e) = result {
         eprintln!("symflow: error: {e:#}");
-        std::process::exit(exit::FAILURE);
+        let usage = e.downcast_ref::<run::PlanUsage>().is_some();
+        std::process::exit(if usage { exit::USAGE } else { exit::FAILURE });
     }
 }

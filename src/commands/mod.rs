@@ -2,3 +2,4 @@
 
 pub mod bench_eigs;
 pub mod eigs;
+pub mod run;

@@ -8,7 +8,9 @@
 //! - Vertex indices are 0-based everywhere inside symflow.
 #![warn(missing_docs)]
 
+pub mod adapters;
 pub mod eigs;
 pub mod laplacian;
 pub mod mesh;
 pub mod shapes;
+pub mod stage;

@@ -1,6 +1,7 @@
 //! symflow's integration tests: one binary (one link step).
 
 mod cli;
+mod engine;
 mod loaders;
 mod operators;
 mod shared_data;

@@ -1,0 +1,432 @@
+//! The streaming executor: each node runs as `workers` threads fed by a bounded crossbeam
+//! channel; one coordinator joins inputs by item, dispatches ready work, and admits new items
+//! while fewer than `jobs` are in flight, so different meshes are in different stages at once.
+//! Workers look checkpoints up before running and write them after.
+
+use std::collections::HashSet;
+use std::panic::AssertUnwindSafe;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+use crossbeam_channel::{bounded, unbounded, Receiver, Sender};
+use symflow_stages::stage::{Artifact, ItemSource, StageCtx};
+
+use super::plan::Plan;
+use super::spec::{ErrorStrategy, Keep};
+use crate::store::{node_key, Miss, Record, Store};
+
+/// One input of a run.
+#[derive(Clone, Debug)]
+pub struct Item {
+    /// Unique, path-safe name (the output folder).
+    pub name: String,
+    /// Where the mesh comes from.
+    pub source: ItemSource,
+    /// Content digest of the source (file bytes, or the built-in name).
+    pub digest: String,
+}
+
+/// How one node fared on one item.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Status {
+    /// Valid checkpoint used.
+    Hit,
+    /// Computed (and checkpointed unless `keep` said otherwise).
+    Computed,
+    /// Failed; the message names the node and item.
+    Failed(String),
+    /// Not run because an upstream node failed.
+    Skipped,
+    /// Not run because the run was cancelled.
+    Cancelled,
+}
+
+/// The outcome of one (item, node).
+#[derive(Clone, Debug)]
+pub struct NodeOutcome {
+    /// What happened.
+    pub status: Status,
+    /// The cache key (absent when an input was missing).
+    pub key: Option<String>,
+    /// Digests of the inputs, in port order.
+    pub input_digests: Vec<String>,
+    /// Wall time in seconds.
+    pub wall_s: f64,
+    /// Why a checkpoint was not used (absent, invalid: reason, forced).
+    pub miss_reason: Option<String>,
+    /// Attempts made (retries + 1).
+    pub attempts: u32,
+}
+
+/// Events for reporters (progress bars, manifests). Workers never draw anything.
+#[derive(Clone, Debug)]
+pub enum Event {
+    /// A node started on an item.
+    Started { item: usize, node: usize },
+    /// A node finished on an item.
+    Finished {
+        item: usize,
+        node: usize,
+        outcome: NodeOutcome,
+    },
+    /// Every node of an item is resolved; `outputs[node]` holds what was produced.
+    ItemDone {
+        item: usize,
+        outcomes: Vec<NodeOutcome>,
+        outputs: Vec<Option<Arc<Record>>>,
+    },
+}
+
+/// Runtime knobs (never part of a cache key).
+#[derive(Clone)]
+pub struct ExecOptions {
+    /// Items in flight at once.
+    pub jobs: usize,
+    /// Parallelism for the numerics of each stage.
+    pub par: faer::Par,
+    /// Node ids to recompute even with a valid checkpoint.
+    pub force: HashSet<String>,
+    /// Set to stop admitting items (Ctrl-C, or the first failure under `terminate`).
+    pub cancel: Arc<AtomicBool>,
+}
+
+struct Job {
+    item: usize,
+    node: usize,
+    inputs: Vec<Arc<Record>>,
+    ports: Vec<usize>,
+}
+
+enum Msg {
+    Started(usize, usize),
+    Done {
+        item: usize,
+        node: usize,
+        outcome: NodeOutcome,
+        record: Option<Arc<Record>>,
+    },
+}
+
+struct ItemState {
+    outcomes: Vec<Option<NodeOutcome>>,
+    records: Vec<Option<Arc<Record>>>,
+    resolved: usize,
+}
+
+/// Runs `plan` over `items`, calling `on_event` from the coordinator thread (in order).
+pub fn execute(
+    plan: &Plan,
+    items: &[Item],
+    store: Option<&Store>,
+    opts: &ExecOptions,
+    on_event: &mut dyn FnMut(Event),
+) {
+    let n_nodes = plan.nodes.len();
+    let sinks: HashSet<usize> = plan.sinks().into_iter().collect();
+    let (done_tx, done_rx) = unbounded::<Msg>();
+    let mut job_txs: Vec<Sender<Job>> = Vec::new();
+    let mut job_rxs: Vec<Receiver<Job>> = Vec::new();
+    for _ in 0..n_nodes {
+        let (tx, rx) = bounded::<Job>(opts.jobs.max(1));
+        job_txs.push(tx);
+        job_rxs.push(rx);
+    }
+    std::thread::scope(|scope| {
+        for (ni, node) in plan.nodes.iter().enumerate() {
+            for _ in 0..node.workers {
+                let rx = job_rxs[ni].clone();
+                let done = done_tx.clone();
+                let is_sink = sinks.contains(&ni);
+                scope.spawn(move || {
+                    for job in rx.iter() {
+                        let _ = done.send(Msg::Started(job.item, job.node));
+                        let (outcome, record) = run_job(plan, items, store, opts, &job, is_sink);
+                        let _ = done.send(Msg::Done {
+                            item: job.item,
+                            node: job.node,
+                            outcome,
+                            record,
+                        });
+                    }
+                });
+            }
+        }
+        drop(done_tx);
+        drop(job_rxs);
+
+        let mut states: Vec<Option<ItemState>> = (0..items.len()).map(|_| None).collect();
+        let mut next_item = 0;
+        let mut in_flight = 0;
+        let mut finished = 0;
+        let sources: Vec<usize> = (0..n_nodes)
+            .filter(|&i| plan.nodes[i].inputs.is_empty())
+            .collect();
+        let admit = |states: &mut Vec<Option<ItemState>>, i: usize| {
+            states[i] = Some(ItemState {
+                outcomes: vec![None; n_nodes],
+                records: vec![None; n_nodes],
+                resolved: 0,
+            });
+            for &s in &sources {
+                let _ = job_txs[s].send(Job {
+                    item: i,
+                    node: s,
+                    inputs: vec![],
+                    ports: vec![],
+                });
+            }
+        };
+        while finished < items.len() {
+            while in_flight < opts.jobs.max(1)
+                && next_item < items.len()
+                && !opts.cancel.load(Ordering::Relaxed)
+            {
+                admit(&mut states, next_item);
+                next_item += 1;
+                in_flight += 1;
+            }
+            if opts.cancel.load(Ordering::Relaxed) && in_flight == 0 {
+                // Items never admitted are reported as cancelled.
+                for i in next_item..items.len() {
+                    let outcomes: Vec<NodeOutcome> =
+                        (0..n_nodes).map(|_| cancelled(Status::Cancelled)).collect();
+                    on_event(Event::ItemDone {
+                        item: i,
+                        outcomes,
+                        outputs: vec![None; n_nodes],
+                    });
+                }
+                break;
+            }
+            let Ok(msg) = done_rx.recv() else { break };
+            let (item, node, outcome, record) = match msg {
+                Msg::Started(item, node) => {
+                    on_event(Event::Started { item, node });
+                    continue;
+                }
+                Msg::Done {
+                    item,
+                    node,
+                    outcome,
+                    record,
+                } => (item, node, outcome, record),
+            };
+            if let Status::Failed(_) = outcome.status {
+                if plan.nodes[node].error_strategy != ErrorStrategy::KeepGoing {
+                    opts.cancel.store(true, Ordering::Relaxed);
+                }
+            }
+            on_event(Event::Finished {
+                item,
+                node,
+                outcome: outcome.clone(),
+            });
+            let state = states[item].as_mut().expect("admitted item");
+            state.outcomes[node] = Some(outcome);
+            state.records[node] = record;
+            state.resolved += 1;
+            // Dispatch or skip consumers whose inputs are now all resolved.
+            let mut stack = vec![node];
+            while let Some(done_node) = stack.pop() {
+                for (ci, c) in plan.nodes.iter().enumerate() {
+                    if state.outcomes[ci].is_some()
+                        || !c.inputs.iter().any(|&(p, _)| p == done_node)
+                    {
+                        continue;
+                    }
+                    if !c.inputs.iter().all(|&(p, _)| state.outcomes[p].is_some()) {
+                        continue;
+                    }
+                    let all_ok = c.inputs.iter().all(|&(p, _)| state.records[p].is_some());
+                    if all_ok {
+                        let inputs = c
+                            .inputs
+                            .iter()
+                            .map(|&(p, _)| state.records[p].clone().expect("checked"))
+                            .collect();
+                        let ports = c.inputs.iter().map(|&(_, o)| o).collect();
+                        let _ = job_txs[ci].send(Job {
+                            item,
+                            node: ci,
+                            inputs,
+                            ports,
+                        });
+                    } else {
+                        let upstream_cancelled = c.inputs.iter().any(|&(p, _)| {
+                            matches!(
+                                state.outcomes[p].as_ref().map(|o| &o.status),
+                                Some(Status::Cancelled)
+                            )
+                        });
+                        let o = cancelled(if upstream_cancelled {
+                            Status::Cancelled
+                        } else {
+                            Status::Skipped
+                        });
+                        on_event(Event::Finished {
+                            item,
+                            node: ci,
+                            outcome: o.clone(),
+                        });
+                        state.outcomes[ci] = Some(o);
+                        state.resolved += 1;
+                        stack.push(ci);
+                    }
+                }
+            }
+            if state.resolved == n_nodes {
+                let st = states[item].take().expect("state");
+                let outcomes = st
+                    .outcomes
+                    .into_iter()
+                    .map(|o| o.expect("resolved"))
+                    .collect();
+                on_event(Event::ItemDone {
+                    item,
+                    outcomes,
+                    outputs: st.records,
+                });
+                in_flight -= 1;
+                finished += 1;
+            }
+        }
+        drop(job_txs);
+    });
+}
+
+fn cancelled(status: Status) -> NodeOutcome {
+    NodeOutcome {
+        status,
+        key: None,
+        input_digests: vec![],
+        wall_s: 0.0,
+        miss_reason: None,
+        attempts: 0,
+    }
+}
+
+fn run_job(
+    plan: &Plan,
+    items: &[Item],
+    store: Option<&Store>,
+    opts: &ExecOptions,
+    job: &Job,
+    is_sink: bool,
+) -> (NodeOutcome, Option<Arc<Record>>) {
+    let t0 = Instant::now();
+    let node = &plan.nodes[job.node];
+    let item = &items[job.item];
+    let stage = &node.stage;
+    let input_digests: Vec<String> = if job.inputs.is_empty() {
+        vec![item.digest.clone()]
+    } else {
+        job.inputs
+            .iter()
+            .zip(&job.ports)
+            .map(|(r, &o)| r.digests[o].clone())
+            .collect()
+    };
+    let key = node_key(
+        stage.kind(),
+        stage.version(),
+        stage.canonical_params(),
+        &input_digests,
+    );
+    let mut outcome = NodeOutcome {
+        status: Status::Cancelled,
+        key: Some(key.clone()),
+        input_digests,
+        wall_s: 0.0,
+        miss_reason: None,
+        attempts: 0,
+    };
+    if opts.cancel.load(Ordering::Relaxed) {
+        return (outcome, None);
+    }
+    let checkpoint =
+        store.filter(|_| node.keep == Keep::All || (node.keep == Keep::Final && is_sink));
+    if opts.force.contains(&node.id) {
+        outcome.miss_reason = Some("forced (--force)".into());
+    } else if let Some(store) = checkpoint {
+        match store.get(stage.kind(), stage.version(), &key) {
+            Ok(record) => {
+                outcome.status = Status::Hit;
+                outcome.wall_s = t0.elapsed().as_secs_f64();
+                return (outcome, Some(Arc::new(record)));
+            }
+            Err(Miss::Absent) => outcome.miss_reason = Some("no checkpoint".into()),
+            Err(Miss::Invalid(why)) => {
+                tracing::warn!(node = %node.id, item = %item.name, "checkpoint {} is invalid ({why}); recomputing", store.path(stage.kind(), &key).display());
+                outcome.miss_reason = Some(format!("invalid checkpoint: {why}"));
+            }
+        }
+    } else {
+        outcome.miss_reason = Some("not checkpointed (keep)".into());
+    }
+    let attempts = match node.error_strategy {
+        ErrorStrategy::Retry(n) => n + 1,
+        _ => 1,
+    };
+    let refs: Vec<&Artifact> = job
+        .inputs
+        .iter()
+        .zip(&job.ports)
+        .map(|(r, &o)| &r.outputs[o])
+        .collect();
+    let cx = StageCtx {
+        item: &item.name,
+        cancel: &opts.cancel,
+        source: job.inputs.is_empty().then_some(&item.source),
+        par: opts.par,
+    };
+    let mut last_err = String::new();
+    for attempt in 1..=attempts {
+        outcome.attempts = attempt;
+        let result = std::panic::catch_unwind(AssertUnwindSafe(|| stage.run(&refs, &cx)));
+        let outputs = match result {
+            Ok(Ok(outputs)) => outputs,
+            Ok(Err(symflow_stages::stage::StageError::Cancelled)) => {
+                outcome.status = Status::Cancelled;
+                return (outcome, None);
+            }
+            Ok(Err(e)) => {
+                last_err = e.to_string();
+                continue;
+            }
+            Err(panic) => {
+                let msg = panic
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| panic.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "unknown panic".into());
+                last_err = format!("the stage panicked: {msg}");
+                continue;
+            }
+        };
+        let record = match Record::new(outputs) {
+            Ok(r) => r,
+            Err(e) => {
+                last_err = format!("cannot encode outputs: {e}");
+                continue;
+            }
+        };
+        if let Some(store) = checkpoint {
+            if let Err(e) = store.put(stage.kind(), stage.version(), &key, &record) {
+                last_err = e;
+                continue;
+            }
+        }
+        outcome.status = Status::Computed;
+        outcome.wall_s = t0.elapsed().as_secs_f64();
+        return (outcome, Some(Arc::new(record)));
+    }
+    outcome.status = Status::Failed(format!(
+        "failed to run node `{}` ({}) on item `{}`: {last_err}",
+        node.id,
+        stage.kind(),
+        item.name
+    ));
+    outcome.wall_s = t0.elapsed().as_secs_f64();
+    (outcome, None)
+}

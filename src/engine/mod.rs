@@ -1,0 +1,8 @@
+//! The pipeline engine: spec (RON as written) → plan (checked DAG) → exec (threads, channels),
+//! with the registry of stage kinds in one place.
+
+pub mod exec;
+pub mod items;
+pub mod plan;
+pub mod registry;
+pub mod spec;

@@ -1,0 +1,131 @@
+//! Pipeline files as written (RON): nodes with kind, params, inputs and per-node options.
+//! Parsed, not checked: [`super::plan`] turns a spec into a checked plan.
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+
+/// What to do when a node fails on an item.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ErrorStrategy {
+    /// Stop admitting items; finish what runs; exit non-zero.
+    #[default]
+    Terminate,
+    /// Skip the failed item downstream, go on with the others; exit non-zero at the end.
+    KeepGoing,
+    /// Try the node up to n more times, then terminate.
+    Retry(u32),
+}
+
+/// Which checkpoints of a node to keep.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Keep {
+    /// Checkpoint every output (default; resume and swap need it).
+    #[default]
+    All,
+    /// Checkpoint only the nodes whose outputs nobody consumes.
+    Final,
+    /// Never checkpoint this node.
+    None,
+}
+
+/// One node as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NodeSpec {
+    /// Unique id (`"spec"`).
+    pub id: String,
+    /// Stage kind (`"eigs"`).
+    pub kind: String,
+    /// The stage's params, deserialized per kind at plan time.
+    #[serde(default)]
+    pub params: Option<Box<ron::value::RawValue>>,
+    /// Input port → `"node.port"`.
+    #[serde(default)]
+    pub inputs: BTreeMap<String, String>,
+    /// Worker threads for this node.
+    #[serde(default)]
+    pub workers: Option<usize>,
+    /// Failure handling.
+    #[serde(default)]
+    pub error_strategy: Option<ErrorStrategy>,
+    /// Checkpoint retention.
+    #[serde(default)]
+    pub keep: Option<Keep>,
+}
+
+/// A pipeline file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename = "Pipeline")]
+pub struct PipelineSpec {
+    /// Format version (1).
+    pub version: u32,
+    /// The nodes.
+    pub nodes: Vec<NodeSpec>,
+}
+
+/// A position in a pipeline file, 1-based.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Pos {
+    /// Line.
+    pub line: usize,
+    /// Column.
+    pub col: usize,
+}
+
+/// The source text of a pipeline, for positions in messages.
+#[derive(Clone, Debug)]
+pub struct Source {
+    /// File name as given.
+    pub name: String,
+    /// The text.
+    pub text: String,
+}
+
+impl Source {
+    /// The position of byte `offset`.
+    pub fn pos_of(&self, offset: usize) -> Pos {
+        let before = &self.text[..offset.min(self.text.len())];
+        let line = before.matches('\n').count() + 1;
+        let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        Pos { line, col }
+    }
+
+    /// Where node `id` is declared (its `id: "…"` string), or the file start.
+    pub fn node_pos(&self, id: &str) -> Pos {
+        let needle = format!("\"{id}\"");
+        let mut from = 0;
+        while let Some(i) = self.text[from..].find(&needle) {
+            let at = from + i;
+            let head = self.text[..at].trim_end();
+            if head.ends_with(':') && head[..head.len() - 1].trim_end().ends_with("id") {
+                return self.pos_of(at);
+            }
+            from = at + needle.len();
+        }
+        Pos { line: 1, col: 1 }
+    }
+
+    /// Where `needle` first occurs after node `id`'s declaration.
+    pub fn pos_after_node(&self, id: &str, needle: &str) -> Pos {
+        let p = self.node_pos(id);
+        let start: usize = self
+            .text
+            .split_inclusive('\n')
+            .take(p.line - 1)
+            .map(str::len)
+            .sum();
+        match self.text[start..].find(needle) {
+            Some(i) => self.pos_of(start + i),
+            None => p,
+        }
+    }
+}
+
+/// The RON options for pipeline files and params blocks: `implicit_some`, so that optional
+/// fields are written as plain values (`degenerate_ratio: 1e-10`, not `Some(1e-10)`).
+pub fn ron_options() -> ron::Options {
+    ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+}

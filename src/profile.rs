@@ -1,0 +1,91 @@
+//! Run profiles (`configs/*.ron`): runtime knobs that are never part of a cache key. Layering:
+//! the embedded `configs/default.ron` → `--profile FILE` → command-line flags.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use serde::{Deserialize, Serialize};
+
+/// The embedded default profile.
+pub const DEFAULT_PROFILE: &str = include_str!("../configs/default.ron");
+
+/// A run profile.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Profile {
+    /// Items in flight at once.
+    pub jobs: usize,
+    /// Worker threads per node when the pipeline does not say.
+    pub workers: usize,
+    /// Checkpoint folder; `None` uses $SYMFLOW_CACHE, else $XDG_CACHE_HOME/symflow, else
+    /// ~/.cache/symflow.
+    pub cache_dir: Option<PathBuf>,
+    /// Largest mesh file accepted, in bytes.
+    pub max_file_bytes: u64,
+}
+
+impl Default for Profile {
+    /// The same values as `configs/default.ron` (a test keeps the two equal).
+    fn default() -> Self {
+        Self {
+            jobs: 2,
+            workers: 1,
+            cache_dir: None,
+            max_file_bytes: 2 << 30,
+        }
+    }
+}
+
+impl Profile {
+    /// The default profile, or `path` over it.
+    ///
+    /// # Errors
+    /// An unreadable or invalid profile (with the RON position).
+    pub fn load(path: Option<&Path>) -> anyhow::Result<Self> {
+        let Some(path) = path else {
+            return Ok(Self::default());
+        };
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read profile {}", path.display()))?;
+        crate::engine::spec::ron_options()
+            .from_str(&text)
+            .map_err(|e| {
+                anyhow::anyhow!(crate::commands::run::PlanUsage(format!(
+                    "{}:{}:{}: {}",
+                    path.display(),
+                    e.span.start.line,
+                    e.span.start.col,
+                    e.code
+                )))
+            })
+    }
+
+    /// The checkpoint folder: `flag`, else the profile's, else the per-user default.
+    pub fn cache_dir(&self, flag: Option<&Path>) -> PathBuf {
+        if let Some(f) = flag {
+            return f.to_path_buf();
+        }
+        if let Some(d) = &self.cache_dir {
+            return d.clone();
+        }
+        if let Some(d) = std::env::var_os("SYMFLOW_CACHE") {
+            return PathBuf::from(d);
+        }
+        if let Some(d) = std::env::var_os("XDG_CACHE_HOME") {
+            return PathBuf::from(d).join("symflow");
+        }
+        std::env::var_os("HOME").map_or_else(
+            || PathBuf::from(".symflow-cache"),
+            |h| PathBuf::from(h).join(".cache/symflow"),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn embedded_profile_equals_the_default() {
+        let parsed: super::Profile = ron::from_str(super::DEFAULT_PROFILE).unwrap();
+        assert_eq!(parsed, super::Profile::default());
+    }
+}

@@ -1,0 +1,84 @@
+//! `eigs` (shift-invert Krylov–Schur) and `eigs_dense`: the smallest eigenpairs.
+
+use crate::eigs::{eigs, EigsOptions, SolverKind};
+use crate::input;
+use crate::stage::{Artifact, ArtifactKind, ParamsError, Port, Stage, StageCtx, StageError};
+
+fn check(opts: &EigsOptions) -> Result<(), ParamsError> {
+    if opts.k == 0 {
+        return Err(ParamsError::invalid("k", "must be at least 1"));
+    }
+    if !(opts.shift < 0.0 && opts.shift.is_finite()) {
+        return Err(ParamsError::invalid("shift", "must be negative and finite"));
+    }
+    if !(opts.tol > 0.0) {
+        return Err(ParamsError::invalid("tol", "must be > 0"));
+    }
+    if opts.block_size == 0 {
+        return Err(ParamsError::invalid("block_size", "must be at least 1"));
+    }
+    Ok(())
+}
+
+fn run_eigs(
+    opts: &EigsOptions,
+    inputs: &[&Artifact],
+    cx: &StageCtx<'_>,
+) -> Result<Vec<Artifact>, StageError> {
+    let ops = input!(inputs, 0, Operators, "operators");
+    cx.check_cancelled()?;
+    let s = eigs(ops, opts, cx.par).map_err(|e| StageError::Numerics(e.to_string()))?;
+    Ok(vec![Artifact::Spectrum(s)])
+}
+
+const INPUTS: &[Port] = &[Port::new("operators", ArtifactKind::Operators)];
+const OUTPUTS: &[Port] = &[Port::new("spectrum", ArtifactKind::Spectrum)];
+
+/// The `eigs` stage.
+pub struct EigsStage {
+    opts: EigsOptions,
+}
+
+impl Stage for EigsStage {
+    const KIND: &'static str = "eigs";
+    const VERSION: u32 = 1;
+    const DOC: &'static str =
+        "smallest k eigenpairs of L φ = λ M φ (shift-invert block Krylov–Schur)";
+    const INPUTS: &'static [Port] = INPUTS;
+    const OUTPUTS: &'static [Port] = OUTPUTS;
+    type Params = EigsOptions;
+
+    fn new(opts: EigsOptions) -> Result<Self, ParamsError> {
+        check(&opts)?;
+        Ok(Self { opts })
+    }
+
+    fn run(&self, inputs: &[&Artifact], cx: &StageCtx<'_>) -> Result<Vec<Artifact>, StageError> {
+        run_eigs(&self.opts, inputs, cx)
+    }
+}
+
+/// `eigs_dense`: the same ports, always the dense solver (for small meshes and as a reference).
+pub struct EigsDenseStage {
+    opts: EigsOptions,
+}
+
+impl Stage for EigsDenseStage {
+    const KIND: &'static str = "eigs_dense";
+    const VERSION: u32 = 1;
+    const DOC: &'static str =
+        "smallest k eigenpairs by a dense solve (O(n³); small meshes, references)";
+    const INPUTS: &'static [Port] = INPUTS;
+    const OUTPUTS: &'static [Port] = OUTPUTS;
+    type Params = EigsOptions;
+
+    fn new(mut opts: EigsOptions) -> Result<Self, ParamsError> {
+        check(&opts)?;
+        opts.solver = SolverKind::Dense;
+        Ok(Self { opts })
+    }
+
+    fn run(&self, inputs: &[&Artifact], cx: &StageCtx<'_>) -> Result<Vec<Artifact>, StageError> {
+        run_eigs(&self.opts, inputs, cx)
+    }
+}

@@ -1,0 +1,490 @@
+//! The pipeline engine through the real binary: resume, swap, crash safety, corruption,
+//! concurrent processes, plan errors.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn symflow() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_symflow"));
+    c.env_remove("RUST_LOG");
+    c
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("symflow-engine-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const PIPE: &str = r#"Pipeline(
+    version: 1,
+    nodes: [
+        (id: "mesh", kind: "load"),
+        (id: "ops", kind: "laplacian", inputs: {"mesh": "mesh.mesh"}),
+        (id: "spec", kind: "eigs", inputs: {"operators": "ops.operators"}, params: (k: 12)),
+    ],
+)
+"#;
+
+const ITEMS: &[&str] = &[
+    "builtin:icosphere:3",
+    "builtin:torus:24",
+    "builtin:capsule:16",
+];
+
+fn run(pipe: &Path, out: &Path, cache: &Path, extra: &[&str]) -> Output {
+    let mut c = symflow();
+    c.arg("run")
+        .arg(pipe)
+        .args(ITEMS)
+        .arg("--out")
+        .arg(out)
+        .arg("--cache")
+        .arg(cache)
+        .args(extra);
+    c.output().unwrap()
+}
+
+/// Per (item, node) status from run.json.
+fn statuses(out: &Path) -> Vec<(String, String, String)> {
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("run.json")).unwrap()).unwrap();
+    let mut rows = Vec::new();
+    for item in v["items"].as_array().unwrap() {
+        for (node, n) in item["nodes"].as_object().unwrap() {
+            rows.push((
+                item["item"].as_str().unwrap().to_string(),
+                node.clone(),
+                n["status"].as_str().unwrap().to_string(),
+            ));
+        }
+    }
+    rows.sort();
+    rows
+}
+
+fn count(rows: &[(String, String, String)], node: &str, status: &str) -> usize {
+    rows.iter()
+        .filter(|(_, n, s)| n == node && s == status)
+        .count()
+}
+
+fn outputs(out: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v = Vec::new();
+    for item in std::fs::read_dir(out).unwrap() {
+        let item = item.unwrap().path();
+        if item.is_dir() {
+            for f in std::fs::read_dir(&item).unwrap() {
+                let f = f.unwrap().path();
+                v.push((
+                    f.strip_prefix(out).unwrap().display().to_string(),
+                    std::fs::read(&f).unwrap(),
+                ));
+            }
+        }
+    }
+    v.sort();
+    v
+}
+
+#[test]
+fn second_run_is_all_hits_with_identical_outputs_and_a_param_change_reruns_only_dependents() {
+    let d = scratch("resume");
+    let pipe = write(&d, "p.ron", PIPE);
+    let (out1, out2, out3, cache) = (d.join("o1"), d.join("o2"), d.join("o3"), d.join("cache"));
+    let r = run(&pipe, &out1, &cache, &[]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let s1 = statuses(&out1);
+    assert_eq!(count(&s1, "spec", "computed"), 3, "{s1:?}");
+    assert!(out1
+        .join("icosphere-3/spec.spectrum.eigenvalues.txt")
+        .exists());
+    let r = run(&pipe, &out2, &cache, &[]);
+    assert!(r.status.success());
+    let s2 = statuses(&out2);
+    assert_eq!(s2.iter().filter(|r| r.2 == "cached").count(), 9, "{s2:?}");
+    assert_eq!(outputs(&out1), outputs(&out2));
+    // Swap one parameter: only `spec` recomputes.
+    let r = run(&pipe, &out3, &cache, &["--set", "spec.k=10"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let s3 = statuses(&out3);
+    assert_eq!(
+        (
+            count(&s3, "mesh", "cached"),
+            count(&s3, "ops", "cached"),
+            count(&s3, "spec", "computed")
+        ),
+        (3, 3, 3),
+        "{s3:?}"
+    );
+    let evals =
+        std::fs::read_to_string(out3.join("torus-24/spec.spectrum.eigenvalues.txt")).unwrap();
+    assert_eq!(evals.lines().count(), 10);
+    // `plan` explains without running.
+    let p = symflow()
+        .arg("plan")
+        .arg(&pipe)
+        .args(ITEMS)
+        .arg("--out")
+        .arg(&out1)
+        .arg("--cache")
+        .arg(&cache)
+        .args(["--set", "spec.k=11"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&p.stdout);
+    assert!(
+        text.contains("icosphere-3\tops\tlaplacian\thit\tvalid checkpoint"),
+        "{text}"
+    );
+    assert!(
+        text.contains("icosphere-3\tspec\teigs\trun\tparams changed (k: 12 -> 11)"),
+        "{text}"
+    );
+    // --force recomputes a node.
+    let r = run(&pipe, &d.join("o4"), &cache, &["--force", "ops"]);
+    assert!(r.status.success());
+    let s4 = statuses(&d.join("o4"));
+    assert_eq!(
+        (count(&s4, "ops", "computed"), count(&s4, "spec", "cached")),
+        (3, 3),
+        "early cutoff: same ops output, spec stays cached: {s4:?}"
+    );
+}
+
+fn checkpoints(cache: &Path, kind: &str) -> Vec<PathBuf> {
+    let mut v = Vec::new();
+    let Ok(dirs) = std::fs::read_dir(cache.join(kind)) else {
+        return v;
+    };
+    for d in dirs {
+        for f in std::fs::read_dir(d.unwrap().path()).unwrap() {
+            let p = f.unwrap().path();
+            if p.extension().is_some_and(|e| e == "bin") {
+                v.push(p);
+            }
+        }
+    }
+    v.sort();
+    v
+}
+
+#[test]
+fn corrupt_checkpoints_are_recomputed_with_a_warning() {
+    let d = scratch("corrupt");
+    let pipe = write(&d, "p.ron", PIPE);
+    let cache = d.join("cache");
+    assert!(run(&pipe, &d.join("o1"), &cache, &[]).status.success());
+    let files = checkpoints(&cache, "eigs");
+    assert_eq!(files.len(), 3);
+    // Truncate one, flip a byte in another.
+    let bytes = std::fs::read(&files[0]).unwrap();
+    std::fs::write(&files[0], &bytes[..bytes.len() / 2]).unwrap();
+    let mut bytes = std::fs::read(&files[1]).unwrap();
+    let mid = bytes.len() - 100;
+    bytes[mid] ^= 0x40;
+    std::fs::write(&files[1], &bytes).unwrap();
+    let r = run(&pipe, &d.join("o2"), &cache, &[]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        stderr.contains("is invalid (payload is")
+            && stderr.contains("is invalid (payload checksum mismatch)"),
+        "{stderr}"
+    );
+    let s = statuses(&d.join("o2"));
+    assert_eq!(
+        (count(&s, "spec", "computed"), count(&s, "spec", "cached")),
+        (2, 1),
+        "{s:?}"
+    );
+    assert_eq!(outputs(&d.join("o1")), outputs(&d.join("o2")));
+}
+
+#[test]
+fn sigkill_mid_batch_then_rerun_finishes_without_recomputing_finished_items() {
+    let d = scratch("kill");
+    let pipe = write(&d, "p.ron", &PIPE.replace("(k: 12)", "(k: 60)"));
+    let (out, cache) = (d.join("o"), d.join("cache"));
+    let items = [
+        "builtin:icosphere:4",
+        "builtin:icosphere:5",
+        "builtin:torus:120",
+        "builtin:capsule:96",
+        "builtin:torus:140",
+        "builtin:icosphere:3",
+    ];
+    let mut child = symflow()
+        .arg("run")
+        .arg(&pipe)
+        .args(items)
+        .arg("--out")
+        .arg(&out)
+        .arg("--cache")
+        .arg(&cache)
+        .args(["--jobs", "1", "--threads", "1"])
+        .spawn()
+        .unwrap();
+    // Wait until at least one item is finished, then SIGKILL.
+    let t0 = std::time::Instant::now();
+    loop {
+        let done = std::fs::read(out.join("run.json"))
+            .ok()
+            .map(|_| statuses(&out))
+            .map_or(0, |s| count(&s, "spec", "computed"));
+        if done >= 1 {
+            break;
+        }
+        assert!(t0.elapsed().as_secs() < 120, "no item finished in time");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap(); // SIGKILL on Unix
+    let status = child.wait().unwrap();
+    assert!(!status.success());
+    let before = statuses(&out);
+    let finished: Vec<String> = before
+        .iter()
+        .filter(|(_, n, s)| n == "spec" && s == "computed")
+        .map(|(i, _, _)| i.clone())
+        .collect();
+    assert!(
+        !finished.is_empty() && finished.len() < items.len(),
+        "{before:?}"
+    );
+    let r = symflow()
+        .arg("run")
+        .arg(&pipe)
+        .args(items)
+        .arg("--out")
+        .arg(&out)
+        .arg("--cache")
+        .arg(&cache)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let after = statuses(&out);
+    for item in &finished {
+        for node in ["mesh", "ops", "spec"] {
+            assert!(
+                after.contains(&(item.clone(), node.to_string(), "cached".to_string())),
+                "{item}/{node} recomputed: {after:?}"
+            );
+        }
+    }
+    assert_eq!(
+        count(&after, "spec", "cached") + count(&after, "spec", "computed"),
+        items.len()
+    );
+    // No temp files left behind by the finished writes of the second run.
+    let stray: Vec<PathBuf> = walk(&cache)
+        .into_iter()
+        .filter(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with(".tmp-")
+                && !p.to_string_lossy().contains(&format!("-{}-", child.id()))
+        })
+        .collect();
+    assert!(stray.is_empty(), "{stray:?}");
+}
+
+fn walk(d: &Path) -> Vec<PathBuf> {
+    let mut v = Vec::new();
+    if let Ok(rd) = std::fs::read_dir(d) {
+        for e in rd {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                v.extend(walk(&p));
+            } else {
+                v.push(p);
+            }
+        }
+    }
+    v
+}
+
+#[test]
+fn two_processes_share_one_cache() {
+    let d = scratch("two");
+    let pipe = write(&d, "p.ron", PIPE);
+    let cache = d.join("cache");
+    let spawn = |out: &Path| {
+        symflow()
+            .arg("run")
+            .arg(&pipe)
+            .args(ITEMS)
+            .arg("--out")
+            .arg(out)
+            .arg("--cache")
+            .arg(&cache)
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (a, b) = (spawn(&d.join("a")), spawn(&d.join("b")));
+    let (ra, rb) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
+    assert!(
+        ra.status.success() && rb.status.success(),
+        "{} / {}",
+        String::from_utf8_lossy(&ra.stderr),
+        String::from_utf8_lossy(&rb.stderr)
+    );
+    assert_eq!(outputs(&d.join("a")), outputs(&d.join("b")));
+    let r = run(&pipe, &d.join("c"), &cache, &[]);
+    assert!(r.status.success());
+    assert_eq!(
+        statuses(&d.join("c"))
+            .iter()
+            .filter(|r| r.2 == "cached")
+            .count(),
+        9
+    );
+}
+
+#[test]
+fn keep_going_reports_failures_and_exits_1() {
+    let d = scratch("fail");
+    let pipe = write(&d, "p.ron", PIPE);
+    let bad = write(
+        &d,
+        "broken.off",
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n",
+    );
+    let r = symflow()
+        .arg("run")
+        .arg(&pipe)
+        .arg(&bad)
+        .arg("builtin:icosphere:2")
+        .arg("--out")
+        .arg(d.join("o"))
+        .arg("--cache")
+        .arg(d.join("c"))
+        .arg("--keep-going")
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        stderr.contains("failed to run node `mesh` (load) on item `broken`: ")
+            && stderr.contains("broken.off:6: face 0 refers to vertex 7"),
+        "{stderr}"
+    );
+    let s = statuses(&d.join("o"));
+    assert!(
+        s.contains(&("broken".into(), "spec".into(), "skipped".into()))
+            && s.contains(&("icosphere-2".into(), "spec".into(), "computed".into())),
+        "{s:?}"
+    );
+}
+
+fn plan_error(text: &str, extra: &[&str]) -> String {
+    let d = scratch("planerr");
+    let pipe = write(&d, "bad.ron", text);
+    let r = symflow()
+        .arg("validate")
+        .arg(&pipe)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert_eq!(
+        r.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&r.stdout)
+    );
+    let e = String::from_utf8_lossy(&r.stderr).to_string();
+    let at = e.find("bad.ron:").expect("message names the file");
+    e[at..].trim().to_string()
+}
+
+#[test]
+fn every_plan_error_names_file_line_column_and_what_to_do() {
+    assert!(
+        plan_error("Pipeline(version: 1, nodes: [", &[]).starts_with("bad.ron:1:"),
+        "syntax"
+    );
+    assert_eq!(
+        plan_error(&PIPE.replace("kind: \"eigs\"", "kind: \"eigz\""), &[]),
+        "bad.ron:6:28: unknown stage kind `eigz` (known kinds: load, laplacian, eigs, eigs_dense)"
+    );
+    assert_eq!(
+        plan_error(&PIPE.replace("(k: 12)", "(kk: 12)"), &[]),
+        "bad.ron:6:76: params of node `spec`: Unexpected field named `kk` in `EigsOptions`, expected one of `k`, \
+         `shift`, `tol`, `block_size`, `subspace`, `max_restarts`, `solver`, `seed`, or `orthogonalization` instead"
+    );
+    assert_eq!(
+        plan_error(&PIPE.replace("(k: 12)", "(k: 0)"), &[]),
+        "bad.ron:6:76: node `spec`: params.k must be at least 1"
+    );
+    assert_eq!(
+        plan_error(
+            &PIPE.replace(
+                "{\"operators\": \"ops.operators\"}",
+                "{\"ops\": \"ops.operators\"}"
+            ),
+            &[]
+        ),
+        "bad.ron:6:45: node `spec` (eigs) has no input port `ops` (its inputs: operators)"
+    );
+    assert_eq!(
+        plan_error(&PIPE.replace("\"ops.operators\"", "\"mesh.mesh\""), &[]),
+        "bad.ron:6:58: type mismatch: input `operators` of node `spec` takes Operators, but `mesh.mesh` gives Mesh"
+    );
+    assert_eq!(
+        plan_error(&PIPE.replace("\"ops.operators\"", "\"ops.ops\""), &[]),
+        "bad.ron:6:58: node `ops` (laplacian) has no output port `ops` (its outputs: operators)"
+    );
+    assert_eq!(
+        plan_error(&PIPE.replace("\"ops.operators\"", "\"opz.operators\""), &[]),
+        "bad.ron:6:58: input `operators` of node `spec` refers to unknown node `opz`"
+    );
+    assert_eq!(
+        plan_error(&PIPE.replace(", inputs: {\"operators\": \"ops.operators\"}", ""), &[]),
+        "bad.ron:6:14: input `operators` of node `spec` (eigs) is not connected; add `inputs: {\"operators\": \"NODE.PORT\"}`"
+    );
+    assert_eq!(
+        plan_error(&PIPE.replace("id: \"spec\"", "id: \"ops\""), &[]),
+        "bad.ron:6:14: duplicate node id `ops`; ids must be unique"
+    );
+    assert_eq!(
+        plan_error(&PIPE, &["--set", "spec.k=-3"]),
+        "bad.ron:6:14: params of node `spec` (after --set): Integer is out of bounds"
+    );
+    assert_eq!(
+        plan_error(&PIPE, &["--set", "nope.k=3"]),
+        "bad.ron:1:1: --set nope.k: no node `nope` (nodes: mesh, ops, spec)"
+    );
+    assert_eq!(
+        plan_error(&PIPE, &["--set", "spec.shift=0.5"]),
+        "bad.ron:6:76: node `spec`: params.shift must be negative and finite"
+    );
+    let v = PIPE.replace("version: 1", "version: 7");
+    assert_eq!(
+        plan_error(&v, &[]),
+        "bad.ron:1:1: unsupported pipeline version 7 (this symflow reads version 1)"
+    );
+}
+
+#[test]
+fn cycles_are_named() {
+    let text = r#"Pipeline(version: 1, nodes: [
+        (id: "mesh", kind: "load"),
+        (id: "s1", kind: "eigs", inputs: {"operators": "s2.spectrum"}),
+        (id: "s2", kind: "eigs", inputs: {"operators": "s1.spectrum"}),
+    ])"#;
+    let e = plan_error(text, &[]);
+    assert!(
+        e.contains(": the pipeline has a cycle: ") && e.contains("s1 -> s2")
+            || e.contains("s2 -> s1"),
+        "{e}"
+    );
+    assert!(e.ends_with("; remove one of its edges"), "{e}");
+}
