@@ -1,7 +1,7 @@
 //! The `symflow` command-line tool.
 
 use clap::{Parser, Subcommand};
-use symflow::commands::{bench_eigs, eigs, run};
+use symflow::commands::{bench_eigs, cache, eigs, run};
 use symflow::exit;
 
 const AFTER_HELP: &str = "\
@@ -57,6 +57,14 @@ enum Command {
     },
     /// Lists every stage kind with its ports and default params.
     Stages,
+    /// Looks at and trims the checkpoint store.
+    Cache {
+        /// The cache folder (default: as for `run`).
+        #[arg(long, global = true)]
+        cache: Option<std::path::PathBuf>,
+        #[command(subcommand)]
+        command: cache::CacheCommand,
+    },
     /// Prints a pipeline's DAG as Graphviz dot or Mermaid.
     Dag {
         /// The pipeline file, or `default`.
@@ -135,6 +143,13 @@ fn main() {
                     .join(" -> ")
             );
         }),
+        Command::Cache {
+            cache: dir,
+            command,
+        } => {
+            let root = symflow::profile::Profile::default().cache_dir(dir.as_deref());
+            cache::run(command, &root)
+        }
         Command::Stages => {
             print!("{}", symflow::engine::registry::describe());
             Ok(())

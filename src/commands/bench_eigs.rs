@@ -37,6 +37,10 @@ pub struct BenchEigsArgs {
     /// Also write the rows as JSON lines to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Repeat each measurement (ours and the peer's, interleaved) and keep the fastest, for
+    /// machines with noisy neighbours.
+    #[arg(long, default_value_t = 1)]
+    pub repeat: usize,
 }
 
 #[derive(Debug, Default, Clone)]
@@ -61,8 +65,9 @@ fn read_bandwidth() -> f64 {
     (v.len() * 8) as f64 / best
 }
 
-/// Bytes the orthogonalization reads from the basis (CGS2: four passes over `V[:, 0..j+b]` per
-/// block step), replaying the restart schedule of the solver.
+/// Bytes the orthogonalization must read from the basis: one read of `V[:, 0..j+b]` per block
+/// step (the least any full reorthogonalization needs; the solver makes two), replaying the
+/// restart schedule of the solver.
 fn basis_bytes(n: usize, k: usize, m: usize, b: usize, restarts: usize) -> f64 {
     let mut bytes = 0.0;
     let mut start = 0;
@@ -75,7 +80,7 @@ fn basis_bytes(n: usize, k: usize, m: usize, b: usize, restarts: usize) -> f64 {
         };
         let mut j = start;
         while j + b <= end {
-            bytes += 4.0 * 8.0 * n as f64 * (j + b) as f64;
+            bytes += 8.0 * n as f64 * (j + b) as f64;
             j += b;
         }
         start = restart_keep(k, end, b);
@@ -167,7 +172,8 @@ pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Resu
     let bw = read_bandwidth();
     let mut json = args.json.as_ref().map(std::fs::File::create).transpose()?;
     println!(
-        "# symflow bench eigs: threads={threads}, read bandwidth {:.1} GB/s; peer: {}",
+        "# symflow bench eigs: threads={threads}, best of {}, read bandwidth {:.1} GB/s; peer: {}",
+        args.repeat.max(1),
         bw / 1e9,
         args.peer_python
             .as_ref()
@@ -215,7 +221,17 @@ pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Resu
                 } else {
                     name.clone()
                 };
-                Some(run_peer(args, py, &file, threads, &tmp)?)
+                let mut best = run_peer(args, py, &file, threads, &tmp)?;
+                for _ in 1..args.repeat {
+                    for (k, row) in run_peer(args, py, &file, threads, &tmp)? {
+                        if let Some(b) = best.get_mut(&k) {
+                            if row.eigsh < b.eigsh {
+                                *b = row;
+                            }
+                        }
+                    }
+                }
+                Some(best)
             }
             None => None,
         };
@@ -238,7 +254,15 @@ pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Resu
                 k,
                 ..Default::default()
             };
-            let (s, stats) = eigs_with_stats(&ops, &opts, par)?;
+            let (s, mut stats) = eigs_with_stats(&ops, &opts, par)?;
+            for _ in 1..args.repeat {
+                let (_, again) = eigs_with_stats(&ops, &opts, par)?;
+                if again.factor_seconds + again.iterate_seconds
+                    < stats.factor_seconds + stats.iterate_seconds
+                {
+                    stats = again;
+                }
+            }
             let peak_mb = peak_rss_bytes().map_or(f64::NAN, |b| b as f64 / 1048576.0);
             let res = s
                 .residuals

@@ -1,5 +1,6 @@
 //! The subcommands.
 
 pub mod bench_eigs;
+pub mod cache;
 pub mod eigs;
 pub mod run;

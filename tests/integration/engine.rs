@@ -488,3 +488,43 @@ fn cycles_are_named() {
     );
     assert!(e.ends_with("; remove one of its edges"), "{e}");
 }
+
+#[test]
+fn cache_ls_rm_and_gc_trim_the_store() {
+    let d = scratch("cachecmd");
+    let pipe = write(&d, "p.ron", PIPE);
+    let cache = d.join("cache");
+    assert!(run(&pipe, &d.join("o1"), &cache, &[]).status.success());
+    let cmd = |args: &[&str]| {
+        symflow()
+            .arg("cache")
+            .args(args)
+            .arg("--cache")
+            .arg(&cache)
+            .output()
+            .unwrap()
+    };
+    let ls = String::from_utf8_lossy(&cmd(&["ls"]).stdout).to_string();
+    assert!(
+        ls.lines()
+            .any(|l| l.starts_with("eigs") && l.split_whitespace().nth(1) == Some("3")),
+        "{ls}"
+    );
+    let rm = cmd(&["rm", "--kind", "eigs"]);
+    assert!(String::from_utf8_lossy(&rm.stdout).contains("removed 3 checkpoints of kind `eigs`"));
+    assert!(run(&pipe, &d.join("o2"), &cache, &[]).status.success());
+    let s = statuses(&d.join("o2"));
+    assert_eq!(
+        (count(&s, "ops", "cached"), count(&s, "spec", "computed")),
+        (3, 3),
+        "{s:?}"
+    );
+    let gc = cmd(&["gc", "--max-size", "0"]);
+    assert!(
+        String::from_utf8_lossy(&gc.stdout).starts_with("removed 9 files"),
+        "{}",
+        String::from_utf8_lossy(&gc.stdout)
+    );
+    let bad = cmd(&["gc", "--older-than", "soon"]);
+    assert_eq!(bad.status.code(), Some(2));
+}

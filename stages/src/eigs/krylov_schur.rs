@@ -307,6 +307,9 @@ pub(crate) fn krylov_schur(op: &mut dyn FnMut(MatMut<'_, f64>), p: &KrylovParams
     // First basis column coupled to the next block in exact arithmetic (see
     // `project_out_local_then_full`): 0 at the start and right after a restart.
     let mut local_from = 0;
+    // Converged, locked Ritz pairs occupy the first `nlock` basis columns.
+    let mut nlock = 0;
+    let mut locked_theta: Vec<f64> = Vec::new();
     let mut restarts = 0;
     let mut block_solves = 0;
     let mut W = Mat::<f64>::zeros(n, b);
@@ -348,43 +351,53 @@ pub(crate) fn krylov_schur(op: &mut dyn FnMut(MatMut<'_, f64>), p: &KrylovParams
         }
         let t = tick();
         let mm = j;
-        // Rayleigh quotient, symmetrized, and its eigenpairs in descending order.
-        let Hm = H.submatrix(0, 0, mm, mm);
-        let T = Mat::<f64>::from_fn(mm, mm, |r, c| 0.5 * (Hm[(r, c)] + Hm[(c, r)]));
+        // Rayleigh–Ritz on the active (unlocked) part, eigenpairs in descending order.
+        let na = mm - nlock;
+        let Hm = H.submatrix(nlock, nlock, na, na);
+        let T = Mat::<f64>::from_fn(na, na, |r, c| 0.5 * (Hm[(r, c)] + Hm[(c, r)]));
         let evd = T
             .self_adjoint_eigen(Side::Lower)
             .expect("dense symmetric eigensolve of the Rayleigh quotient");
-        let theta: Vec<f64> = (0..mm).rev().map(|i| evd.S().column_vector()[i]).collect();
-        let S = Mat::<f64>::from_fn(mm, mm, |r, c| evd.U()[(r, mm - 1 - c)]);
-        // Residual norms of the Ritz pairs: ‖E S_i‖, E = H[mm..mm+b, 0..mm].
-        let mut ES = Mat::<f64>::zeros(b, mm);
+        let theta_a: Vec<f64> = (0..na).rev().map(|i| evd.S().column_vector()[i]).collect();
+        let S = Mat::<f64>::from_fn(na, na, |r, c| evd.U()[(r, na - 1 - c)]);
+        // Residual norms of the active Ritz pairs: ‖E S_i‖, E = H[mm..mm+b, nlock..mm].
+        let mut ES = Mat::<f64>::zeros(b, na);
         matmul(
             ES.as_mut(),
             Accum::Replace,
-            H.submatrix(mm, 0, b, mm),
+            H.submatrix(mm, nlock, b, na),
             S.as_ref(),
             1.0,
             Par::Seq,
         );
-        let resid: Vec<f64> = (0..mm)
+        let resid: Vec<f64> = (0..na)
             .map(|i| (0..b).map(|r| ES[(r, i)].powi(2)).sum::<f64>().sqrt())
             .collect();
-        let converged = (0..k)
-            .filter(|&i| resid[i] <= p.tol * theta[i].abs())
-            .count();
-        tracing::debug!(restarts, converged, k, "krylov-schur restart");
+        let want = k - nlock;
+        let is_conv = |i: usize| resid[i] <= p.tol * theta_a[i].abs();
+        let converged = nlock + (0..want).filter(|&i| is_conv(i)).count();
+        tracing::debug!(
+            restarts,
+            converged,
+            locked = nlock,
+            k,
+            "krylov-schur restart"
+        );
         phase[3] += t.elapsed().as_secs_f64();
         let t = tick();
         if converged == k || restarts >= p.max_restarts {
             let mut Y = Mat::<f64>::zeros(n, k);
+            Y.subcols_mut(0, nlock).copy_from(V.subcols(0, nlock));
             matmul(
-                Y.as_mut(),
+                Y.as_mut().subcols_mut(nlock, want),
                 Accum::Replace,
-                V.subcols(0, mm),
-                S.subcols(0, k),
+                V.subcols(nlock, na),
+                S.subcols(0, want),
                 1.0,
                 p.par,
             );
+            let mut theta = locked_theta.clone();
+            theta.extend_from_slice(&theta_a[..want]);
             phase[4] += t.elapsed().as_secs_f64();
             tracing::debug!(
                 operator_s = phase[0],
@@ -395,42 +408,52 @@ pub(crate) fn krylov_schur(op: &mut dyn FnMut(MatMut<'_, f64>), p: &KrylovParams
                 "krylov-schur phases"
             );
             return KrylovResult {
-                theta: theta[..k].to_vec(),
+                theta,
                 Y,
                 converged,
                 restarts,
                 block_solves,
             };
         }
-        // Thick restart: keep p Ritz vectors (more than k, to keep the convergence rate).
+        // Lock the leading converged Ritz pairs: they leave the rotation and the Rayleigh–Ritz
+        // problem; their couplings (below tol·θ) are dropped (deflation).
+        let new_locks = (0..want).take_while(|&i| is_conv(i)).count();
+        // Thick restart: keep Ritz vectors beyond k, to keep the convergence rate.
         let keep = restart_keep(k, mm, b);
+        let ka = keep - nlock;
         let chunk = 4096;
-        let mut tmp = Mat::<f64>::zeros(chunk.min(n), keep);
+        let mut tmp = Mat::<f64>::zeros(chunk.min(n), ka);
         let mut r0 = 0;
         while r0 < n {
             let rows = chunk.min(n - r0);
             matmul(
                 tmp.as_mut().subrows_mut(0, rows),
                 Accum::Replace,
-                V.submatrix(r0, 0, rows, mm),
-                S.subcols(0, keep),
+                V.submatrix(r0, nlock, rows, na),
+                S.subcols(0, ka),
                 1.0,
                 p.par,
             );
-            V.submatrix_mut(r0, 0, rows, keep)
+            V.submatrix_mut(r0, nlock, rows, ka)
                 .copy_from(tmp.subrows(0, rows));
             r0 += rows;
         }
         let last = V.subcols(mm, b).to_owned();
         V.subcols_mut(keep, b).copy_from(&last);
         H.fill(0.0);
-        for i in 0..keep {
-            H[(i, i)] = theta[i];
+        for (i, &th) in locked_theta.iter().enumerate() {
+            H[(i, i)] = th;
         }
-        H.submatrix_mut(keep, 0, b, keep)
-            .copy_from(ES.subcols(0, keep));
+        for i in 0..ka {
+            H[(nlock + i, nlock + i)] = theta_a[i];
+        }
+        locked_theta.extend_from_slice(&theta_a[..new_locks]);
+        let nlock_new = nlock + new_locks;
+        H.submatrix_mut(keep, nlock_new, b, keep - nlock_new)
+            .copy_from(ES.subcols(new_locks, ka - new_locks));
+        nlock = nlock_new;
         j = keep;
-        local_from = 0;
+        local_from = nlock;
         restarts += 1;
         phase[4] += t.elapsed().as_secs_f64();
     }
