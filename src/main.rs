@@ -1,7 +1,7 @@
 //! The `symflow` command-line tool.
 
 use clap::{Parser, Subcommand};
-use symflow::commands::{bench_eigs, cache, eigs, run};
+use symflow::commands::{bench_eigs, bench_engine, cache, eigs, export, run};
 use symflow::exit;
 
 const AFTER_HELP: &str = "\
@@ -57,6 +57,9 @@ enum Command {
     },
     /// Lists every stage kind with its ports and default params.
     Stages,
+    /// Writes an artifact of a run (eigenvalues, eigenvectors, mesh report, …) as .npy, .txt
+    /// or .json, from its checkpoint.
+    Export(export::ExportArgs),
     /// Looks at and trims the checkpoint store.
     Cache {
         /// The cache folder (default: as for `run`).
@@ -87,6 +90,9 @@ enum BenchCommand {
     /// Load, Laplacian, factorization, eigensolve and peak memory per mesh and k, optionally
     /// beside the scipy peer.
     Eigs(bench_eigs::BenchEigsArgs),
+    /// Engine overhead (items/s on tiny items), a cached rerun against the cold run, and
+    /// `--jobs 2` against `--jobs 1`.
+    Engine(bench_engine::BenchEngineArgs),
 }
 
 fn main() {
@@ -150,6 +156,7 @@ fn main() {
             let root = symflow::profile::Profile::default().cache_dir(dir.as_deref());
             cache::run(command, &root)
         }
+        Command::Export(args) => export::run(args),
         Command::Stages => {
             print!("{}", symflow::engine::registry::describe());
             Ok(())
@@ -158,6 +165,7 @@ fn main() {
             .map(|p| print!("{}", run::dag(&p, format == "mermaid"))),
         Command::Eigs(args) => eigs::run(args, par),
         Command::Bench(BenchCommand::Eigs(args)) => bench_eigs::run(args, par, threads),
+        Command::Bench(BenchCommand::Engine(args)) => bench_engine::run(args),
         Command::Shapes => {
             for (name, what) in symflow::stages::shapes::BUILTIN_NAMES {
                 println!("builtin:{name:<20} {what}");

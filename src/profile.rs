@@ -15,7 +15,8 @@ pub const DEFAULT_PROFILE: &str = include_str!("../configs/default.ron");
 pub struct Profile {
     /// Items in flight at once.
     pub jobs: usize,
-    /// Worker threads per node when the pipeline does not say.
+    /// Worker threads per node when the pipeline does not say; 0 means as many as `jobs`, so
+    /// that every item in flight can be in the slowest stage at once.
     pub workers: usize,
     /// Checkpoint folder; `None` uses $SYMFLOW_CACHE, else $XDG_CACHE_HOME/symflow, else
     /// ~/.cache/symflow.
@@ -29,7 +30,7 @@ impl Default for Profile {
     fn default() -> Self {
         Self {
             jobs: 2,
-            workers: 1,
+            workers: 0,
             cache_dir: None,
             max_file_bytes: 2 << 30,
         }
@@ -58,6 +59,15 @@ impl Profile {
                     e.code
                 )))
             })
+    }
+
+    /// Worker threads per node for `jobs` items in flight.
+    pub fn workers_for(&self, jobs: usize) -> usize {
+        if self.workers == 0 {
+            jobs
+        } else {
+            self.workers
+        }
     }
 
     /// The checkpoint folder: `flag`, else the profile's, else the per-user default.

@@ -205,7 +205,8 @@ pub fn run(
     quiet: bool,
 ) -> anyhow::Result<bool> {
     let profile = Profile::load(args.profile.as_deref())?;
-    let mut plan = load_plan(&args.pipeline, &args.set, profile.workers)?;
+    let jobs = args.jobs.unwrap_or(profile.jobs).max(1);
+    let mut plan = load_plan(&args.pipeline, &args.set, profile.workers_for(jobs))?;
     if args.keep_going {
         for n in &mut plan.nodes {
             n.error_strategy = crate::engine::spec::ErrorStrategy::KeepGoing;

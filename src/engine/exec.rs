@@ -317,6 +317,7 @@ fn run_job(
     let t0 = Instant::now();
     let node = &plan.nodes[job.node];
     let item = &items[job.item];
+    let _span = tracing::info_span!("stage", node = %node.id, item = %item.name).entered();
     let stage = &node.stage;
     let input_digests: Vec<String> = if job.inputs.is_empty() {
         vec![item.digest.clone()]

@@ -528,3 +528,51 @@ fn cache_ls_rm_and_gc_trim_the_store() {
     let bad = cmd(&["gc", "--older-than", "soon"]);
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn folders_and_list_files_expand_in_a_deterministic_order_with_unique_safe_names() {
+    let d = scratch("inputs");
+    let pipe = write(&d, "p.ron", &PIPE.replace("(k: 12)", "(k: 4)"));
+    let meshes = d.join("meshes");
+    std::fs::create_dir_all(meshes.join("sub")).unwrap();
+    let tet = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+    write(&meshes, "b.off", tet);
+    write(&meshes.join("sub"), "a.off", tet);
+    write(&meshes.join("sub"), "B.off", tet); // differs from b.off only in case
+    write(&meshes, "notes.txt.bak", "ignored");
+    let list = write(
+        &d,
+        "batch.txt",
+        "# a list file\nmeshes/b.off\nbuiltin:icosphere:1\n",
+    );
+    let r = symflow()
+        .arg("run")
+        .arg(&pipe)
+        .arg(&meshes)
+        .arg(&list)
+        .arg("--out")
+        .arg(d.join("o"))
+        .arg("--cache")
+        .arg(d.join("c"))
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("o/run.json")).unwrap()).unwrap();
+    let names: Vec<&str> = v["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["item"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["b", "B-2", "a", "b-3", "icosphere-1"]);
+    for n in names {
+        assert!(
+            d.join("o")
+                .join(n)
+                .join("spec.spectrum.eigenvalues.txt")
+                .exists(),
+            "{n}"
+        );
+    }
+}

@@ -150,7 +150,8 @@ pub fn eigs_with_stats(
             });
         }
         let evals: Vec<f64> = res.theta.iter().map(|t| sigma + 1.0 / t).collect();
-        let Phi = Mat::<f64>::from_fn(n, k, |r, c| res.Y[(r, c)] / ops.mass[r].sqrt());
+        let inv_sqrt: Vec<f64> = ops.mass.iter().map(|m| 1.0 / m.sqrt()).collect();
+        let Phi = Mat::<f64>::from_fn(n, k, |r, c| res.Y[(r, c)] * inv_sqrt[r]);
         (
             evals,
             Phi,
@@ -194,34 +195,47 @@ fn finish(
     let n = ops.n_verts();
     let mut order: Vec<usize> = (0..k).collect();
     order.sort_by(|&a, &b| evals[a].total_cmp(&evals[b]));
-    let mut out_evals = Vec::with_capacity(k);
+    let out_evals: Vec<f64> = order.iter().map(|&i| evals[i]).collect();
+    // Column-major Φ in ascending order with the sign rule: the entry of largest magnitude
+    // (first on ties) is positive.
     let mut evecs = Vec::with_capacity(n * k);
-    let mut residuals = Vec::with_capacity(k);
     for &i in &order {
-        let mut phi: Vec<f64> = (0..n).map(|r| Phi[(r, i)]).collect();
-        // Sign rule: the entry of largest magnitude (first on ties) is positive.
+        let col = Phi.col(i);
         let mut arg = 0;
-        for (r, v) in phi.iter().enumerate() {
-            if v.abs() > phi[arg].abs() {
+        for r in 0..n {
+            if col[r].abs() > col[arg].abs() {
                 arg = r;
             }
         }
-        if phi[arg] < 0.0 {
-            phi.iter_mut().for_each(|v| *v = -*v);
-        }
-        let lam = evals[i];
-        let Lphi = stiffness_mul(&ops.stiffness, &phi);
-        let res: f64 = Lphi
-            .iter()
-            .zip(&phi)
-            .zip(&ops.mass)
-            .map(|((l, p), m)| (l - lam * m * p).powi(2))
-            .sum::<f64>()
-            .sqrt();
-        out_evals.push(lam);
-        residuals.push(res);
-        evecs.extend_from_slice(&phi);
+        let sign = if col[arg] < 0.0 { -1.0 } else { 1.0 };
+        evecs.extend((0..n).map(|r| sign * col[r]));
     }
+    // True residuals ‖L φ − λ M φ‖ for all pairs in one pass over L, on a row-major copy of Φ
+    // (contiguous k-long rows; L is symmetric, so its CSC columns are its rows).
+    let mut phi_rm = vec![0.0; n * k];
+    for c in 0..k {
+        for r in 0..n {
+            phi_rm[r * k + c] = evecs[c * n + r];
+        }
+    }
+    let mut lphi = vec![0.0; n * k];
+    for (j, col) in ops.stiffness.outer_iterator().enumerate() {
+        let src = &phi_rm[j * k..(j + 1) * k];
+        for (i, &v) in col.iter() {
+            for (y, x) in lphi[i * k..(i + 1) * k].iter_mut().zip(src) {
+                *y += v * x;
+            }
+        }
+    }
+    let mut res2 = vec![0.0; k];
+    for r in 0..n {
+        let m = ops.mass[r];
+        for c in 0..k {
+            let d = lphi[r * k + c] - out_evals[c] * m * phi_rm[r * k + c];
+            res2[c] += d * d;
+        }
+    }
+    let residuals: Vec<f64> = res2.into_iter().map(f64::sqrt).collect();
     Ok(Spectrum {
         n_verts: n,
         k,

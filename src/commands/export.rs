@@ -1,0 +1,146 @@
+//! `symflow export RUN_DIR --item ITEM --node NODE`: any artifact of a run, from its checkpoint,
+//! as .npy, .txt or .json, so that it opens in numpy or a text editor.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use symflow_stages::stage::Artifact;
+
+use crate::profile::Profile;
+use crate::store::Store;
+
+/// Arguments of `symflow export`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct ExportArgs {
+    /// The `--out` folder of a run (holding run.json).
+    pub run_dir: PathBuf,
+    /// Item name (a sub-folder of the run).
+    #[arg(long)]
+    pub item: String,
+    /// Node id in the pipeline.
+    #[arg(long)]
+    pub node: String,
+    /// What to write: `evals` / `evecs` for spectra, `report` for meshes, `mass` for
+    /// operators, `mesh` (OFF) for meshes.
+    #[arg(long)]
+    pub what: Option<String>,
+    /// Output format (npy for matrices, txt, json).
+    #[arg(long, value_parser = ["npy", "txt", "json", "off"], default_value = "txt")]
+    pub format: String,
+    /// Output file (default: stdout for txt/json).
+    #[arg(long, short)]
+    pub output: Option<PathBuf>,
+    /// The cache folder of that run (default: as for `run`).
+    #[arg(long)]
+    pub cache: Option<PathBuf>,
+}
+
+fn usage(msg: String) -> anyhow::Error {
+    anyhow::anyhow!(crate::commands::run::PlanUsage(msg))
+}
+
+/// Runs `symflow export`.
+///
+/// # Errors
+/// Unknown item/node, a missing or invalid checkpoint, an unsupported combination.
+pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
+    let manifest_path = args.run_dir.join("run.json");
+    let manifest: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(&manifest_path)
+            .with_context(|| format!("cannot read {}", manifest_path.display()))?,
+    )?;
+    let items = manifest["items"].as_array().cloned().unwrap_or_default();
+    let item = items
+        .iter()
+        .find(|i| i["item"] == args.item.as_str())
+        .ok_or_else(|| {
+            usage(format!(
+                "no item `{}` in {} (items: {})",
+                args.item,
+                manifest_path.display(),
+                items
+                    .iter()
+                    .filter_map(|i| i["item"].as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })?;
+    let node = &item["nodes"][&args.node];
+    if node.is_null() {
+        let nodes: Vec<String> = item["nodes"]
+            .as_object()
+            .map(|o| o.keys().cloned().collect())
+            .unwrap_or_default();
+        return Err(usage(format!(
+            "no node `{}` for item `{}` (nodes: {})",
+            args.node,
+            args.item,
+            nodes.join(", ")
+        )));
+    }
+    let (Some(kind), Some(key), Some(version)) = (
+        node["kind"].as_str(),
+        node["key"].as_str(),
+        node["stage_version"].as_u64(),
+    ) else {
+        anyhow::bail!(
+            "node `{}` of item `{}` did not finish in that run",
+            args.node,
+            args.item
+        );
+    };
+    let store = Store::open(&Profile::default().cache_dir(args.cache.as_deref()))
+        .map_err(anyhow::Error::msg)?;
+    let record = store.get(kind, version as u32, key).map_err(|m| {
+        anyhow::anyhow!(
+            "the checkpoint of `{}` for `{}` is not usable ({m:?}); rerun the pipeline",
+            args.node,
+            args.item
+        )
+    })?;
+    let mut buf: Vec<u8> = Vec::new();
+    for artifact in &record.outputs {
+        write_artifact(artifact, args.what.as_deref(), &args.format, &mut buf)?;
+    }
+    match &args.output {
+        Some(p) => {
+            std::fs::write(p, &buf).with_context(|| format!("cannot write {}", p.display()))?
+        }
+        None if args.format == "npy" => {
+            return Err(usage("--format npy needs --output FILE".into()))
+        }
+        None => std::io::stdout().write_all(&buf)?,
+    }
+    Ok(())
+}
+
+fn write_artifact(
+    a: &Artifact,
+    what: Option<&str>,
+    format: &str,
+    out: &mut Vec<u8>,
+) -> anyhow::Result<()> {
+    let bad = |what: &str, kind: &str| {
+        usage(format!(
+            "cannot export `{what}` as {format} from a {kind} artifact"
+        ))
+    };
+    match (a, what.unwrap_or("default"), format) {
+        (Artifact::Spectrum(s), "default" | "evals", "txt") => s.evals.iter().for_each(|l| out.extend(format!("{l:.17e}\n").bytes())),
+        (Artifact::Spectrum(s), "default" | "evals", "json") => out.extend(serde_json::to_vec(&serde_json::json!({"evals": s.evals, "residuals": s.residuals, "solver": format!("{:?}", s.solver), "notes": s.notes}))?),
+        (Artifact::Spectrum(s), "evecs", "npy") => crate::npy::write_f64_matrix(out, &s.evecs, s.n_verts, s.k)?,
+        (Artifact::Spectrum(s), "evals", "npy") => crate::npy::write_f64_matrix(out, &s.evals, s.k, 1)?,
+        (Artifact::Mesh(m), "default" | "report", "json") => out.extend(serde_json::to_vec_pretty(&m.report)?),
+        (Artifact::Mesh(m), "mesh", "off") => symflow_stages::mesh::write_off(&m.mesh, out)?,
+        (Artifact::Operators(o), "default" | "mass", "txt") => o.mass.iter().for_each(|m| out.extend(format!("{m:.17e}\n").bytes())),
+        (Artifact::Operators(o), "mass", "npy") => crate::npy::write_f64_matrix(out, &o.mass, o.mass.len(), 1)?,
+        (a, w, _) => return Err(bad(w, &a.kind().to_string())),
+    }
+    Ok(())
+}
+
+/// Where a run's item folder is.
+pub fn item_dir(run_dir: &Path, item: &str) -> PathBuf {
+    run_dir.join(item)
+}
