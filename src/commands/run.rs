@@ -265,6 +265,7 @@ pub fn run(
     );
     let t0 = Instant::now();
     let mut write_error: Option<anyhow::Error> = None;
+    let mut last_manifest = Instant::now() - std::time::Duration::from_secs(2);
     tracing::info!(
         threads,
         jobs = opts.jobs,
@@ -324,14 +325,23 @@ pub fn run(
             }
             results[item] = Some(outcomes);
             let _ = trace.flush();
-            let json = serde_json::to_vec_pretty(&manifest(&plan, &profile, &items, &results))
-                .expect("json");
-            let _ = write_atomic(&args.out.join("run.json"), &json);
+            // The manifest is rewritten at most once a second (and at the end): rewriting it
+            // per item would cost O(items²) on large batches.
+            if last_manifest.elapsed().as_secs_f64() >= 1.0 {
+                let json = serde_json::to_vec_pretty(&manifest(&plan, &profile, &items, &results))
+                    .expect("json");
+                let _ = write_atomic(&args.out.join("run.json"), &json);
+                last_manifest = Instant::now();
+            }
             progress.item_done(&items[item].name);
         }
     });
     progress.finish();
     trace.flush()?;
+    let json =
+        serde_json::to_vec_pretty(&manifest(&plan, &profile, &items, &results)).expect("json");
+    write_atomic(&args.out.join("run.json"), &json)
+        .with_context(|| format!("cannot write {}", args.out.join("run.json").display()))?;
     if let Some(e) = write_error {
         return Err(e);
     }

@@ -576,3 +576,74 @@ fn folders_and_list_files_expand_in_a_deterministic_order_with_unique_safe_names
         );
     }
 }
+
+#[test]
+fn export_writes_artifacts_from_checkpoints() {
+    let d = scratch("export");
+    let pipe = write(&d, "p.ron", PIPE);
+    let (out, cache) = (d.join("o"), d.join("c"));
+    assert!(run(&pipe, &out, &cache, &[]).status.success());
+    let export = |args: &[&str]| {
+        symflow()
+            .arg("export")
+            .arg(&out)
+            .args(args)
+            .arg("--cache")
+            .arg(&cache)
+            .output()
+            .unwrap()
+    };
+    let evals = export(&["--item", "torus-24", "--node", "spec"]);
+    assert!(
+        evals.status.success(),
+        "{}",
+        String::from_utf8_lossy(&evals.stderr)
+    );
+    assert_eq!(
+        evals.stdout,
+        std::fs::read(out.join("torus-24/spec.spectrum.eigenvalues.txt")).unwrap()
+    );
+    let npy = d.join("phi.npy");
+    let r = export(&[
+        "--item",
+        "torus-24",
+        "--node",
+        "spec",
+        "--what",
+        "evecs",
+        "--format",
+        "npy",
+        "--output",
+        npy.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let bytes = std::fs::read(&npy).unwrap();
+    let hlen = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let n = 24 * 12; // torus:24 has 24 × 12 vertices
+    assert!(std::str::from_utf8(&bytes[10..10 + hlen])
+        .unwrap()
+        .contains(&format!("'shape': ({n}, 12)")));
+    let report = export(&["--item", "capsule-16", "--node", "mesh", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&report.stdout).unwrap();
+    assert_eq!(v["components"], 1);
+    let bad = export(&["--item", "nope", "--node", "spec"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&bad.stderr).contains("no item `nope`"),
+        "{}",
+        String::from_utf8_lossy(&bad.stderr)
+    );
+    let wrong = export(&[
+        "--item",
+        "torus-24",
+        "--node",
+        "ops",
+        "--what",
+        "evecs",
+        "--format",
+        "npy",
+        "--output",
+        "/dev/null",
+    ]);
+    assert_eq!(wrong.status.code(), Some(2));
+}
