@@ -264,12 +264,7 @@ pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Resu
                 }
             }
             let peak_mb = peak_rss_bytes().map_or(f64::NAN, |b| b as f64 / 1048576.0);
-            let res = s
-                .residuals
-                .iter()
-                .zip(&s.evals)
-                .map(|(r, l)| r / l.abs().max(1.0))
-                .fold(0.0, f64::max);
+            let res = s.max_relative_residual();
             let eig_total = stats.factor_seconds + stats.iterate_seconds;
             let floor = match s.solver {
                 SolverUsed::ShiftInvert {

@@ -125,12 +125,7 @@ pub fn run(args: &EigsArgs, par: faer::Par) -> anyhow::Result<()> {
         crate::npy::write_f64_matrix(&mut f, &spectrum.evecs, spectrum.n_verts, spectrum.k)?;
         f.flush()?;
     }
-    let max_res = spectrum
-        .residuals
-        .iter()
-        .zip(&spectrum.evals)
-        .map(|(r, l)| r / l.abs().max(1.0))
-        .fold(0.0, f64::max);
+    let max_res = spectrum.max_relative_residual();
     eprintln!(
         "{}: {} vertices, {} faces; load {:.3}s, laplacian {:.3}s, factor {:.3}s, eigensolve {:.3}s; {:?}, {} restarts, {} block solves, max residual/max(1,λ) {:.1e}",
         args.mesh,

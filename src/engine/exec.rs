@@ -431,3 +431,97 @@ fn run_job(
     outcome.wall_s = t0.elapsed().as_secs_f64();
     (outcome, None)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::plan::PlanNode;
+    use crate::engine::registry::DynStage;
+    use crate::engine::spec::{Pos, Source};
+    use symflow_stages::stage::{Artifact, ArtifactKind, LoadedMesh, Port, StageError};
+
+    /// A source stage that panics on item `boom` and yields an empty mesh otherwise.
+    struct PanicOnBoom;
+
+    impl DynStage for PanicOnBoom {
+        fn kind(&self) -> &'static str {
+            "test_panic"
+        }
+        fn version(&self) -> u32 {
+            1
+        }
+        fn inputs(&self) -> &'static [Port] {
+            &[]
+        }
+        fn outputs(&self) -> &'static [Port] {
+            const OUT: &[Port] = &[Port::new("mesh", ArtifactKind::Mesh)];
+            OUT
+        }
+        fn canonical_params(&self) -> &str {
+            "()"
+        }
+        fn run(
+            &self,
+            _inputs: &[&Artifact],
+            cx: &StageCtx<'_>,
+        ) -> Result<Vec<Artifact>, StageError> {
+            assert!(cx.item != "boom", "boom");
+            Ok(vec![Artifact::Mesh(LoadedMesh {
+                mesh: Default::default(),
+                report: Default::default(),
+            })])
+        }
+    }
+
+    fn item(name: &str) -> Item {
+        Item {
+            name: name.into(),
+            source: ItemSource::Builtin(name.into()),
+            digest: name.into(),
+        }
+    }
+
+    #[test]
+    fn a_panicking_stage_becomes_an_error_naming_node_and_item() {
+        for strategy in [ErrorStrategy::KeepGoing, ErrorStrategy::Terminate] {
+            let plan = Plan {
+                source: Source {
+                    name: "test".into(),
+                    text: String::new(),
+                },
+                nodes: vec![PlanNode {
+                    id: "src".into(),
+                    stage: Box::new(PanicOnBoom),
+                    inputs: vec![],
+                    workers: 1,
+                    error_strategy: strategy,
+                    keep: Keep::None,
+                    pos: Pos::default(),
+                }],
+                digest: String::new(),
+            };
+            let items = [item("boom"), item("fine")];
+            let opts = ExecOptions {
+                jobs: 1,
+                par: faer::Par::Seq,
+                force: Default::default(),
+                cancel: Arc::new(AtomicBool::new(false)),
+            };
+            let mut done = Vec::new();
+            execute(&plan, &items, None, &opts, &mut |e| {
+                if let Event::ItemDone { item, outcomes, .. } = e {
+                    done.push((item, outcomes[0].status.clone()));
+                }
+            });
+            done.sort_by_key(|d| d.0);
+            assert_eq!(done.len(), 2, "{strategy:?}: {done:?}");
+            assert_eq!(done[0].1, Status::Failed("failed to run node `src` (test_panic) on item `boom`: the stage panicked: boom".into()));
+            let expected = if strategy == ErrorStrategy::KeepGoing {
+                Status::Computed
+            } else {
+                Status::Cancelled
+            };
+            assert_eq!(done[1].1, expected, "{strategy:?}");
+        }
+    }
+}

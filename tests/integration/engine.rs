@@ -647,3 +647,63 @@ fn export_writes_artifacts_from_checkpoints() {
     ]);
     assert_eq!(wrong.status.code(), Some(2));
 }
+
+#[test]
+fn ctrl_c_stops_admitting_items_and_a_rerun_completes() {
+    let d = scratch("sigint");
+    let pipe = write(&d, "p.ron", &PIPE.replace("(k: 12)", "(k: 60)"));
+    let (out, cache) = (d.join("o"), d.join("cache"));
+    let items = [
+        "builtin:icosphere:4",
+        "builtin:icosphere:5",
+        "builtin:torus:120",
+        "builtin:capsule:96",
+        "builtin:torus:140",
+    ];
+    let child = symflow()
+        .arg("run")
+        .arg(&pipe)
+        .args(items)
+        .arg("--out")
+        .arg(&out)
+        .arg("--cache")
+        .arg(&cache)
+        .args(["--jobs", "1", "--threads", "1"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !out.join("run.json").exists() {
+        assert!(t0.elapsed().as_secs() < 120, "no item finished in time");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let r = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("interrupted; finishing the running stages"),
+        "{stderr}"
+    );
+    let s = statuses(&out);
+    assert!(
+        count(&s, "spec", "cancelled") >= 1,
+        "items were still admitted after Ctrl-C: {s:?}"
+    );
+    let r = symflow()
+        .arg("run")
+        .arg(&pipe)
+        .args(items)
+        .arg("--out")
+        .arg(&out)
+        .arg("--cache")
+        .arg(&cache)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(count(&statuses(&out), "spec", "cancelled"), 0);
+}

@@ -106,6 +106,16 @@ impl Spectrum {
         faer::MatRef::from_column_major_slice(&self.evecs, self.n_verts, self.k)
     }
 
+    /// The largest residual relative to `max(1, |λ|)`: the solver's accuracy in one number
+    /// (the tests require it below 1e-8).
+    pub fn max_relative_residual(&self) -> f64 {
+        self.residuals
+            .iter()
+            .zip(&self.evals)
+            .map(|(r, l)| r / l.abs().max(1.0))
+            .fold(0.0, f64::max)
+    }
+
     /// Column `i` of `Φ`, `(n_verts,)`.
     pub fn evec(&self, i: usize) -> &[f64] {
         &self.evecs[i * self.n_verts..(i + 1) * self.n_verts]
