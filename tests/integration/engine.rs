@@ -707,3 +707,51 @@ fn ctrl_c_stops_admitting_items_and_a_rerun_completes() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert_eq!(count(&statuses(&out), "spec", "cancelled"), 0);
 }
+
+#[test]
+fn every_shipped_pipeline_validates_and_runs() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("pipelines");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 3, "{files:?}");
+    let d = scratch("shipped");
+    for (i, f) in files.iter().enumerate() {
+        let v = symflow().arg("validate").arg(f).output().unwrap();
+        assert!(
+            v.status.success(),
+            "{}: {}",
+            f.display(),
+            String::from_utf8_lossy(&v.stderr)
+        );
+        let out = d.join(format!("o{i}"));
+        let r = symflow()
+            .arg("run")
+            .arg(f)
+            .arg("builtin:icosphere:2")
+            .arg("--out")
+            .arg(&out)
+            .arg("--cache")
+            .arg(d.join("c"))
+            .output()
+            .unwrap();
+        assert!(
+            r.status.success(),
+            "{}: {}",
+            f.display(),
+            String::from_utf8_lossy(&r.stderr)
+        );
+        assert!(
+            out.join("icosphere-2/spec.spectrum.eigenvalues.txt")
+                .exists(),
+            "{}",
+            f.display()
+        );
+    }
+    // `default` is the embedded copy of pipelines/symmetry.ron.
+    let text = std::fs::read_to_string(dir.join("symmetry.ron")).unwrap();
+    assert_eq!(text, symflow::commands::run::DEFAULT_PIPELINE);
+}
