@@ -411,66 +411,53 @@ fn every_plan_error_names_file_line_column_and_what_to_do() {
         plan_error("Pipeline(version: 1, nodes: [", &[]).starts_with("bad.ron:1:"),
         "syntax"
     );
-    assert_eq!(
-        plan_error(&PIPE.replace("kind: \"eigs\"", "kind: \"eigz\""), &[]),
-        "bad.ron:6:28: unknown stage kind `eigz` (known kinds: load, laplacian, eigs, eigs_dense)"
-    );
-    assert_eq!(
-        plan_error(&PIPE.replace("(k: 12)", "(kk: 12)"), &[]),
-        "bad.ron:6:76: params of node `spec`: Unexpected field named `kk` in `EigsOptions`, expected one of `k`, \
-         `shift`, `tol`, `block_size`, `subspace`, `max_restarts`, `solver`, `seed`, or `orthogonalization` instead"
-    );
-    assert_eq!(
-        plan_error(&PIPE.replace("(k: 12)", "(k: 0)"), &[]),
-        "bad.ron:6:76: node `spec`: params.k must be at least 1"
-    );
-    assert_eq!(
-        plan_error(
-            &PIPE.replace(
-                "{\"operators\": \"ops.operators\"}",
-                "{\"ops\": \"ops.operators\"}"
-            ),
-            &[]
+    // (text replaced in PIPE, replacement, expected message)
+    let edits: &[(&str, &str, &str)] = &[
+        ("kind: \"eigs\"", "kind: \"eigz\"", "bad.ron:6:28: unknown stage kind `eigz` (known kinds: load, laplacian, eigs, eigs_dense)"),
+        (
+            "(k: 12)",
+            "(kk: 12)",
+            "bad.ron:6:76: params of node `spec`: Unexpected field named `kk` in `EigsOptions`, expected one of `k`, \
+             `shift`, `tol`, `block_size`, `subspace`, `max_restarts`, `solver`, `seed`, or `orthogonalization` instead",
         ),
-        "bad.ron:6:45: node `spec` (eigs) has no input port `ops` (its inputs: operators)"
-    );
-    assert_eq!(
-        plan_error(&PIPE.replace("\"ops.operators\"", "\"mesh.mesh\""), &[]),
-        "bad.ron:6:58: type mismatch: input `operators` of node `spec` takes Operators, but `mesh.mesh` gives Mesh"
-    );
-    assert_eq!(
-        plan_error(&PIPE.replace("\"ops.operators\"", "\"ops.ops\""), &[]),
-        "bad.ron:6:58: node `ops` (laplacian) has no output port `ops` (its outputs: operators)"
-    );
-    assert_eq!(
-        plan_error(&PIPE.replace("\"ops.operators\"", "\"opz.operators\""), &[]),
-        "bad.ron:6:58: input `operators` of node `spec` refers to unknown node `opz`"
-    );
-    assert_eq!(
-        plan_error(&PIPE.replace(", inputs: {\"operators\": \"ops.operators\"}", ""), &[]),
-        "bad.ron:6:14: input `operators` of node `spec` (eigs) is not connected; add `inputs: {\"operators\": \"NODE.PORT\"}`"
-    );
-    assert_eq!(
-        plan_error(&PIPE.replace("id: \"spec\"", "id: \"ops\""), &[]),
-        "bad.ron:6:14: duplicate node id `ops`; ids must be unique"
-    );
-    assert_eq!(
-        plan_error(&PIPE, &["--set", "spec.k=-3"]),
-        "bad.ron:6:14: params of node `spec` (after --set): Integer is out of bounds"
-    );
-    assert_eq!(
-        plan_error(&PIPE, &["--set", "nope.k=3"]),
-        "bad.ron:1:1: --set nope.k: no node `nope` (nodes: mesh, ops, spec)"
-    );
-    assert_eq!(
-        plan_error(&PIPE, &["--set", "spec.shift=0.5"]),
-        "bad.ron:6:76: node `spec`: params.shift must be negative and finite"
-    );
-    let v = PIPE.replace("version: 1", "version: 7");
-    assert_eq!(
-        plan_error(&v, &[]),
-        "bad.ron:1:1: unsupported pipeline version 7 (this symflow reads version 1)"
-    );
+        ("(k: 12)", "(k: 0)", "bad.ron:6:76: node `spec`: params.k must be at least 1"),
+        ("{\"operators\": \"ops.operators\"}", "{\"ops\": \"ops.operators\"}", "bad.ron:6:45: node `spec` (eigs) has no input port `ops` (its inputs: operators)"),
+        ("\"ops.operators\"", "\"mesh.mesh\"", "bad.ron:6:58: type mismatch: input `operators` of node `spec` takes Operators, but `mesh.mesh` gives Mesh"),
+        ("\"ops.operators\"", "\"ops.ops\"", "bad.ron:6:58: node `ops` (laplacian) has no output port `ops` (its outputs: operators)"),
+        ("\"ops.operators\"", "\"opz.operators\"", "bad.ron:6:58: input `operators` of node `spec` refers to unknown node `opz`"),
+        ("\"ops.operators\"", "\"opsoperators\"", "bad.ron:6:58: input `operators` of node `spec`: `opsoperators` is not of the form `node.port`"),
+        (
+            ", inputs: {\"operators\": \"ops.operators\"}",
+            "",
+            "bad.ron:6:14: input `operators` of node `spec` (eigs) is not connected; add `inputs: {\"operators\": \"NODE.PORT\"}`",
+        ),
+        ("id: \"spec\"", "id: \"ops\"", "bad.ron:6:14: duplicate node id `ops`; ids must be unique"),
+        ("version: 1", "version: 7", "bad.ron:1:1: unsupported pipeline version 7 (this symflow reads version 1)"),
+    ];
+    for (from, to, expected) in edits {
+        assert_eq!(
+            plan_error(&PIPE.replace(from, to), &[]),
+            *expected,
+            "{from} -> {to}"
+        );
+    }
+    let overrides: &[(&str, &str)] = &[
+        (
+            "spec.k=-3",
+            "bad.ron:6:14: params of node `spec` (after --set): Integer is out of bounds",
+        ),
+        (
+            "nope.k=3",
+            "bad.ron:1:1: --set nope.k: no node `nope` (nodes: mesh, ops, spec)",
+        ),
+        (
+            "spec.shift=0.5",
+            "bad.ron:6:76: node `spec`: params.shift must be negative and finite",
+        ),
+    ];
+    for (set, expected) in overrides {
+        assert_eq!(plan_error(PIPE, &["--set", set]), *expected, "--set {set}");
+    }
 }
 
 #[test]
