@@ -10,6 +10,7 @@ mod text;
 mod types;
 mod write;
 
+pub(crate) use check::UnionFind;
 pub use check::{clean, CleanOptions, ComponentPolicy};
 pub use error::{MeshError, MeshErrorKind};
 pub use obj::parse_obj;

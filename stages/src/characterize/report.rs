@@ -1,0 +1,123 @@
+//! The `characterize` stage's numerics: scores, clusters, distortion and coverage, and the
+//! final ordering (id 0 is the main global symmetry).
+
+use serde::{Deserialize, Serialize};
+
+use super::{cluster_1d, offdiag_score};
+use crate::bdm::Embedding;
+use crate::fmap::{distortion, vertex_areas, Symmetries, SymmetryKind};
+use crate::mesh::Mesh;
+
+/// Parameters of `characterize`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CharacterizeOptions {
+    /// Single-linkage cut in the symmetry space.
+    pub cluster_gap: f64,
+    /// Region vertices (evenly spaced) whose pairwise distances measure distortion.
+    pub distortion_probes: usize,
+}
+
+impl Default for CharacterizeOptions {
+    fn default() -> Self {
+        Self {
+            cluster_gap: 0.05,
+            distortion_probes: 200,
+        }
+    }
+}
+
+/// One characterized symmetry.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CharacterizedSymmetry {
+    /// Position in the report.
+    pub id: usize,
+    /// Global or partial.
+    pub kind: SymmetryKind,
+    /// Voting support.
+    pub support: u32,
+    /// Area fraction of the region where the map is defined.
+    pub coverage: f64,
+    /// Mean `|d(a,b) − d(Ta,Tb)| / diameter` over pairs of probe vertices of the region
+    /// (biharmonic distance, the paper's intrinsic distance).
+    pub distortion: f64,
+    /// Off-diagonality `⟨W, |C|⟩ / Σ|C|`, the point in the symmetry space.
+    pub offdiag_score: f64,
+    /// Cluster in the symmetry space.
+    pub cluster: usize,
+    /// Voted vertex pairs.
+    pub pairs: Vec<[u32; 2]>,
+    /// Size of `C`.
+    pub k: usize,
+    /// `C`, `(k, k)` column-major.
+    pub fmap: Vec<f64>,
+    /// `T(v)` or −1, `(n_verts,)`.
+    pub map: Vec<i32>,
+    /// How it was made.
+    pub notes: Vec<String>,
+}
+
+/// Everything found on one mesh.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SymmetryReport {
+    /// Vertices of the mesh.
+    pub n_vertices: usize,
+    /// Biharmonic diameter used to normalize distortion.
+    pub diameter: f64,
+    /// Symmetries: globals first, then partials, each by decreasing support.
+    pub symmetries: Vec<CharacterizedSymmetry>,
+}
+
+/// Characterizes every symmetry of `syms`.
+pub fn characterize(
+    mesh: &Mesh,
+    emb: &Embedding,
+    syms: &Symmetries,
+    opts: &CharacterizeOptions,
+) -> SymmetryReport {
+    let area = vertex_areas(mesh);
+    let mut out: Vec<CharacterizedSymmetry> = syms
+        .maps
+        .iter()
+        .map(|s| {
+            let region: Vec<u32> = (0..s.map.len() as u32)
+                .filter(|&v| s.map[v as usize] >= 0)
+                .collect();
+            let count = opts.distortion_probes.min(region.len());
+            let probes: Vec<u32> = (0..count)
+                .map(|i| region[i * region.len() / count.max(1)])
+                .collect();
+            let images: Vec<u32> = probes.iter().map(|&v| s.map[v as usize] as u32).collect();
+            CharacterizedSymmetry {
+                id: 0,
+                kind: s.kind,
+                support: s.support,
+                coverage: region.iter().map(|&v| area[v as usize]).sum(),
+                distortion: distortion(emb, &probes, &images),
+                offdiag_score: offdiag_score(&s.fmap, s.k),
+                cluster: 0,
+                pairs: s.pairs.clone(),
+                k: s.k,
+                fmap: s.fmap.clone(),
+                map: s.map.clone(),
+                notes: s.notes.clone(),
+            }
+        })
+        .collect();
+    out.sort_by(|a, b| {
+        (a.kind != SymmetryKind::Global)
+            .cmp(&(b.kind != SymmetryKind::Global))
+            .then(b.support.cmp(&a.support))
+    });
+    let scores: Vec<f64> = out.iter().map(|s| s.offdiag_score).collect();
+    let clusters = cluster_1d(&scores, opts.cluster_gap);
+    for (i, s) in out.iter_mut().enumerate() {
+        s.id = i;
+        s.cluster = clusters[i];
+    }
+    SymmetryReport {
+        n_vertices: mesh.n_verts(),
+        diameter: emb.diameter,
+        symmetries: out,
+    }
+}

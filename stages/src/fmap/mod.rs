@@ -1,0 +1,16 @@
+//! Transformation-space mapping (paper §III-H): one functional map per voted symmetry, with
+//! its dense vertex map.
+
+mod fit;
+mod nn;
+mod partial;
+mod symmetries;
+mod zoomout;
+
+pub use fit::{apply_rows, fit_map, fit_rows};
+pub use nn::{descend, gather_rows, nearest_rows};
+pub use partial::{distortion, partial_map, PartialMap, PartialOptions};
+pub use symmetries::{
+    symmetry_maps, vertex_areas, FmapOptions, Symmetries, SymmetryKind, SymmetryMap,
+};
+pub use zoomout::{euclidean_fps, global_map, DenseMap, ZoomOutOptions};

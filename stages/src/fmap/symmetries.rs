@@ -1,0 +1,150 @@
+//! The `fmap` stage's numerics: every voted group becomes a [`SymmetryMap`].
+
+use serde::{Deserialize, Serialize};
+
+use super::fit::fit_map;
+use super::partial::{partial_map, PartialOptions};
+use super::zoomout::{global_map, ZoomOutOptions};
+use crate::bdm::Embedding;
+use crate::eigs::Spectrum;
+use crate::mesh::Mesh;
+use crate::vote::Votes;
+
+/// Global (the whole shape) or partial (a region).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SymmetryKind {
+    /// Defined on every vertex.
+    Global,
+    /// Defined on a region, −1 elsewhere.
+    Partial,
+}
+
+/// Parameters of `fmap`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FmapOptions {
+    /// The global symmetry's ZoomOut.
+    pub zoomout: ZoomOutOptions,
+    /// Partial symmetries' regions.
+    pub partial: PartialOptions,
+    /// Size of a partial symmetry's functional map.
+    pub partial_k: usize,
+    /// Laplacian-commutativity weight of a partial symmetry's fit (its region does not span
+    /// the basis, so the fit needs the prior).
+    pub partial_mu: f64,
+}
+
+impl Default for FmapOptions {
+    fn default() -> Self {
+        Self {
+            zoomout: ZoomOutOptions::default(),
+            partial: PartialOptions::default(),
+            partial_k: 30,
+            partial_mu: 0.1,
+        }
+    }
+}
+
+/// One symmetry as a functional map and a vertex map.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SymmetryMap {
+    /// Global or partial.
+    pub kind: SymmetryKind,
+    /// The voted vertex pairs it came from.
+    pub pairs: Vec<[u32; 2]>,
+    /// Voting support.
+    pub support: u32,
+    /// `C`, `(k, k)` column-major, in the shape's eigenbasis (`Φ C ≈ Π Φ`).
+    pub fmap: Vec<f64>,
+    /// Size of `C`.
+    pub k: usize,
+    /// Image of each vertex, or −1 outside the region, `(n_verts,)`.
+    pub map: Vec<i32>,
+    /// How the map was made.
+    pub notes: Vec<String>,
+}
+
+/// Every symmetry of one mesh.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Symmetries {
+    /// Vertices of the mesh.
+    pub n_verts: usize,
+    /// The symmetries, in voting order.
+    pub maps: Vec<SymmetryMap>,
+}
+
+/// Lumped (barycentric) vertex areas normalized to sum 1, `(n_verts,)`.
+pub fn vertex_areas(mesh: &Mesh) -> Vec<f64> {
+    let mut a = vec![0.0; mesh.n_verts()];
+    for (f, face) in mesh.faces.iter().enumerate() {
+        let third = mesh.face_area(f) / 3.0;
+        for &v in face {
+            a[v as usize] += third;
+        }
+    }
+    let total: f64 = a.iter().sum();
+    if total > 0.0 {
+        a.iter_mut().for_each(|x| *x /= total);
+    }
+    a
+}
+
+/// Maps every group of `votes`.
+pub fn symmetry_maps(
+    mesh: &Mesh,
+    spec: &Spectrum,
+    emb: &Embedding,
+    votes: &Votes,
+    opts: &FmapOptions,
+) -> Symmetries {
+    let n = spec.n_verts;
+    let mass = vertex_areas(mesh);
+    let graph = crate::geodesic::EdgeGraph::new(mesh);
+    let maps = votes
+        .groups
+        .iter()
+        .map(|g| {
+            if g.global {
+                let d = global_map(mesh, spec, &mass, &g.pairs, &opts.zoomout);
+                SymmetryMap {
+                    kind: SymmetryKind::Global,
+                    pairs: g.pairs.clone(),
+                    support: g.support,
+                    fmap: d.fmap,
+                    k: d.k,
+                    map: d.map.into_iter().map(|t| t as i32).collect(),
+                    notes: d.notes,
+                }
+            } else {
+                let p = partial_map(emb, &graph, &g.pairs, &opts.partial);
+                let k = opts.partial_k.clamp(1, spec.k);
+                let map_u: Vec<u32> = p.map.iter().map(|&t| t.max(0) as u32).collect();
+                let fmap = fit_map(
+                    &spec.evecs,
+                    n,
+                    &spec.evals,
+                    &mass,
+                    &map_u,
+                    &p.region,
+                    k,
+                    opts.partial_mu,
+                );
+                SymmetryMap {
+                    kind: SymmetryKind::Partial,
+                    pairs: g.pairs.clone(),
+                    support: g.support,
+                    fmap,
+                    k,
+                    map: p.map,
+                    notes: vec![format!(
+                        "region of {} vertices, radius {:.4}, probe distortion {:.4}",
+                        p.region.len(),
+                        p.radius,
+                        p.probe_distortion
+                    )],
+                }
+            }
+        })
+        .collect();
+    Symmetries { n_verts: n, maps }
+}

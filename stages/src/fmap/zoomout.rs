@@ -1,0 +1,194 @@
+//! The dense map of a global symmetry: a small functional map fitted to the voted pairs, then
+//! ZoomOut (Melzi, Ren, Rodolà, Sharma, Wonka & Ovsjanikov 2019, Algorithm 1): alternate
+//! `T ← NN(Φ_k C, Φ_k)` and `C ← argmin ‖Φ_{k+s} C − Φ_{k+s}[T]‖` while `k` grows. The
+//! iterations run on Euclidean farthest-point samples (the paper's fast variant, §4.3); the
+//! final map is recovered on every vertex, exactly (blocked products) on meshes up to
+//! `exact_max` vertices, else by greedy descent on the mesh graph started from the images of
+//! the nearest samples.
+
+use serde::{Deserialize, Serialize};
+
+use super::fit::{apply_rows, fit_map, fit_rows};
+use super::nn::{descend, gather_rows, nearest_rows};
+use crate::eigs::Spectrum;
+use crate::geodesic::EdgeGraph;
+use crate::mesh::Mesh;
+
+/// ZoomOut parameters (sizes count the constant eigenfunction).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ZoomOutOptions {
+    /// Size of the map fitted to the voted pairs.
+    pub k_init: usize,
+    /// Final size (clamped to the spectrum).
+    pub k_final: usize,
+    /// Growth per iteration.
+    pub step: usize,
+    /// Laplacian-commutativity weight of the initial fit.
+    pub mu: f64,
+    /// Samples the iterations run on (all vertices when the mesh has fewer).
+    pub samples: usize,
+    /// Largest mesh whose final map is found by exact search.
+    pub exact_max: usize,
+    /// Extra iterations at `k_final` on every vertex (exact search only).
+    pub final_iterations: usize,
+}
+
+impl Default for ZoomOutOptions {
+    fn default() -> Self {
+        Self {
+            k_init: 8,
+            k_final: 60,
+            step: 2,
+            mu: 1.0,
+            samples: 1500,
+            exact_max: 8000,
+            final_iterations: 1,
+        }
+    }
+}
+
+/// A dense self-map with its functional map.
+pub struct DenseMap {
+    /// `T(v)` for every vertex, `(n_verts,)`.
+    pub map: Vec<u32>,
+    /// `C`, `(k, k)` column-major, of the final map.
+    pub fmap: Vec<f64>,
+    /// Its size.
+    pub k: usize,
+    /// What was done, for the record.
+    pub notes: Vec<String>,
+}
+
+/// Euclidean farthest-point samples of the vertex positions, from vertex 0.
+pub fn euclidean_fps(mesh: &Mesh, count: usize) -> Vec<u32> {
+    let n = mesh.n_verts();
+    let count = count.min(n);
+    let mut near = vec![f64::INFINITY; n];
+    let mut out = Vec::with_capacity(count);
+    let mut v = 0usize;
+    for _ in 0..count {
+        out.push(v as u32);
+        let p = mesh.positions[v];
+        let mut far = (0.0, 0usize);
+        for (i, q) in mesh.positions.iter().enumerate() {
+            let d = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+            if d < near[i] {
+                near[i] = d;
+            }
+            if near[i] > far.0 {
+                far = (near[i], i);
+            }
+        }
+        v = far.1;
+    }
+    out
+}
+
+/// The dense map of the symmetry that swaps each `pairs[i][0] ↔ pairs[i][1]`.
+/// `mass` `(n_verts,)` weighs the final fit.
+pub fn global_map(
+    mesh: &Mesh,
+    spec: &Spectrum,
+    mass: &[f64],
+    pairs: &[[u32; 2]],
+    opts: &ZoomOutOptions,
+) -> DenseMap {
+    let n = spec.n_verts;
+    let phi = &spec.evecs;
+    let kf = opts.k_final.clamp(1, spec.k);
+    let k0 = opts.k_init.clamp(1, kf);
+    let step = opts.step.max(1);
+    let mut notes = Vec::new();
+    // Both orientations: a reflection is an involution.
+    let src: Vec<u32> = pairs.iter().flat_map(|p| [p[0], p[1]]).collect();
+    let dst: Vec<u32> = pairs.iter().flat_map(|p| [p[1], p[0]]).collect();
+    let a = gather_rows(phi, n, k0, Some(&src));
+    let b = gather_rows(phi, n, k0, Some(&dst));
+    let mut c = fit_rows(
+        &a,
+        &b,
+        &vec![1.0; src.len()],
+        &spec.evals[..k0],
+        k0,
+        opts.mu,
+    );
+    let samples: Vec<u32> = if n <= opts.samples {
+        (0..n as u32).collect()
+    } else {
+        euclidean_fps(mesh, opts.samples)
+    };
+    let ones = vec![1.0; samples.len()];
+    let mut k = k0;
+    let mut t_s: Vec<u32>;
+    loop {
+        let xs = gather_rows(phi, n, k, Some(&samples));
+        let y = apply_rows(&xs, &c, k);
+        t_s = nearest_rows(&y, &xs, k);
+        if k >= kf {
+            break;
+        }
+        let k2 = (k + step).min(kf);
+        let a = gather_rows(phi, n, k2, Some(&samples));
+        let images: Vec<u32> = t_s.iter().map(|&i| samples[i as usize]).collect();
+        let b = gather_rows(phi, n, k2, Some(&images));
+        c = fit_rows(&a, &b, &ones, &spec.evals[..k2], k2, 0.0);
+        k = k2;
+    }
+    notes.push(format!(
+        "zoomout {k0}→{kf} step {step} on {} samples",
+        samples.len()
+    ));
+    let all: Vec<u32> = (0..n as u32).collect();
+    let x_all = gather_rows(phi, n, kf, None);
+    let mut map: Vec<u32>;
+    if n <= opts.exact_max {
+        map = nearest_rows(&apply_rows(&x_all, &c, kf), &x_all, kf);
+        for _ in 0..opts.final_iterations {
+            c = fit_map(phi, n, &spec.evals, mass, &map, &all, kf, 0.0);
+            map = nearest_rows(&apply_rows(&x_all, &c, kf), &x_all, kf);
+        }
+        notes.push(format!(
+            "exact final search, {} extra iterations",
+            opts.final_iterations
+        ));
+    } else {
+        use rayon::prelude::*;
+        let graph = EdgeGraph::new(mesh);
+        let label = graph.voronoi(&samples);
+        let y = apply_rows(&x_all, &c, kf);
+        map = (0..n)
+            .into_par_iter()
+            .map(|v| {
+                let mut starts: Vec<u32> = std::iter::once(v as u32)
+                    .chain(graph.neighbours(v).iter().map(|&(w, _)| w))
+                    .filter_map(|w| {
+                        let l = label[w as usize];
+                        (l != u32::MAX).then(|| samples[t_s[l as usize] as usize])
+                    })
+                    .collect();
+                starts.sort_unstable();
+                starts.dedup();
+                descend(&graph, &x_all, kf, &y[v * kf..(v + 1) * kf], &starts)
+            })
+            .collect();
+        notes.push("final search by greedy descent from sample images".into());
+    }
+    let fixed = map
+        .iter()
+        .enumerate()
+        .filter(|&(v, &t)| v as u32 == t)
+        .count();
+    if fixed * 2 > n {
+        notes.push(format!(
+            "warning: the map fixes {fixed} of {n} vertices (near identity)"
+        ));
+    }
+    let fmap = fit_map(phi, n, &spec.evals, mass, &map, &all, kf, 0.0);
+    DenseMap {
+        map,
+        fmap,
+        k: kf,
+        notes,
+    }
+}

@@ -1,0 +1,134 @@
+//! Shortest paths along mesh edges (Euclidean edge lengths): distances to the nearest of a set
+//! of sources. An upper bound of the geodesic distance (exact on edge paths only).
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use crate::mesh::Mesh;
+
+/// The vertex adjacency with edge lengths, CSR.
+#[derive(Clone, Debug)]
+pub struct EdgeGraph {
+    offsets: Vec<usize>,
+    targets: Vec<(u32, f64)>,
+}
+
+impl EdgeGraph {
+    /// The edge graph of `mesh` (each undirected edge stored both ways, duplicates merged).
+    pub fn new(mesh: &Mesh) -> Self {
+        let n = mesh.n_verts();
+        let mut edges: Vec<(u32, u32)> = Vec::with_capacity(mesh.faces.len() * 6);
+        for f in &mesh.faces {
+            for i in 0..3 {
+                let (a, b) = (f[i], f[(i + 1) % 3]);
+                edges.push((a, b));
+                edges.push((b, a));
+            }
+        }
+        edges.sort_unstable();
+        edges.dedup();
+        let mut offsets = vec![0usize; n + 1];
+        for &(a, _) in &edges {
+            offsets[a as usize + 1] += 1;
+        }
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let targets = edges
+            .iter()
+            .map(|&(a, b)| {
+                let (p, q) = (mesh.positions[a as usize], mesh.positions[b as usize]);
+                let d =
+                    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
+                (b, d)
+            })
+            .collect();
+        Self { offsets, targets }
+    }
+
+    /// Vertices.
+    pub fn n_verts(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// Neighbours of `v` with edge lengths.
+    pub fn neighbours(&self, v: usize) -> &[(u32, f64)] {
+        &self.targets[self.offsets[v]..self.offsets[v + 1]]
+    }
+
+    /// Lowers `dist` (distances to the nearest source so far, `(n_verts,)`) by the paths from
+    /// `source`, visiting only vertices whose distance improves: the incremental step of
+    /// farthest-point sampling.
+    pub fn relax_from(&self, source: usize, dist: &mut [f64]) {
+        let mut heap = BinaryHeap::new();
+        dist[source] = 0.0;
+        heap.push(Entry(0.0, source as u32));
+        while let Some(Entry(d, v)) = heap.pop() {
+            if d > dist[v as usize] {
+                continue;
+            }
+            for &(w, len) in self.neighbours(v as usize) {
+                let nd = d + len;
+                if nd < dist[w as usize] {
+                    dist[w as usize] = nd;
+                    heap.push(Entry(nd, w));
+                }
+            }
+        }
+    }
+}
+
+/// Distances along edges from the nearest of `sources` to every vertex, `(n_verts,)`;
+/// unreachable vertices get `+∞`.
+pub fn dijkstra(graph: &EdgeGraph, sources: &[u32]) -> Vec<f64> {
+    let mut dist = vec![f64::INFINITY; graph.n_verts()];
+    for &s in sources {
+        graph.relax_from(s as usize, &mut dist);
+    }
+    dist
+}
+
+#[derive(PartialEq)]
+struct Entry(f64, u32);
+impl Eq for Entry {}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Entry {
+    fn cmp(&self, o: &Self) -> Ordering {
+        // Min-heap on distance.
+        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
+    }
+}
+
+impl EdgeGraph {
+    /// Geodesic Voronoi cells along edges: for every vertex, the index (into `sources`) of its
+    /// nearest source, `(n_verts,)`; `u32::MAX` where unreachable.
+    pub fn voronoi(&self, sources: &[u32]) -> Vec<u32> {
+        let n = self.n_verts();
+        let mut dist = vec![f64::INFINITY; n];
+        let mut label = vec![u32::MAX; n];
+        let mut heap = BinaryHeap::new();
+        for (i, &s) in sources.iter().enumerate() {
+            dist[s as usize] = 0.0;
+            label[s as usize] = i as u32;
+            heap.push(Entry(0.0, s));
+        }
+        while let Some(Entry(d, v)) = heap.pop() {
+            if d > dist[v as usize] {
+                continue;
+            }
+            for &(w, len) in self.neighbours(v as usize) {
+                let nd = d + len;
+                if nd < dist[w as usize] {
+                    dist[w as usize] = nd;
+                    label[w as usize] = label[v as usize];
+                    heap.push(Entry(nd, w));
+                }
+            }
+        }
+        label
+    }
+}

@@ -1,0 +1,294 @@
+//! From supported pairs to symmetries: the pairs with enough support are grouped into mutually
+//! consistent sets by repeated spectral extraction (the leading eigenvector of the pairwise
+//! consistency matrix, Leordeanu & Hebert 2005, as in Xu et al. 2012), then each group after
+//! the first is split into spatially connected components: one partial symmetry each.
+//! The first (largest) group is the candidate global symmetry.
+
+use serde::{Deserialize, Serialize};
+
+use super::candidates::{candidate_pairs, support, CandidatePair, Criteria};
+use crate::bdm::Embedding;
+use crate::descriptors::Descriptor;
+use crate::mesh::UnionFind;
+
+/// Parameters of `vote`. Distances are fractions of the biharmonic diameter.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VoteOptions {
+    /// Descriptor-nearest partners considered per sample.
+    pub per_sample: usize,
+    /// Descriptor threshold, a multiple of the median nearest descriptor distance.
+    pub descriptor_threshold: f64,
+    /// Pairs closer than this are near-identity and excluded.
+    pub min_separation: f64,
+    /// Tolerance ε of the distance criterion.
+    pub eps: f64,
+    /// A pair is kept when its support is at least this fraction of the largest support.
+    pub min_support: f64,
+    /// A pair joins a group when it is consistent with this fraction of its members.
+    pub consistency: f64,
+    /// Groups with fewer pairs are dropped.
+    pub min_pairs: usize,
+    /// At most this many symmetries.
+    pub max_symmetries: usize,
+    /// Pairs of a partial group closer than this (both ends) belong to one component.
+    pub link_radius: f64,
+}
+
+impl Default for VoteOptions {
+    fn default() -> Self {
+        Self {
+            per_sample: 6,
+            descriptor_threshold: 3.0,
+            min_separation: 0.05,
+            eps: 0.04,
+            min_support: 0.05,
+            consistency: 0.8,
+            min_pairs: 3,
+            max_symmetries: 8,
+            link_radius: 0.15,
+        }
+    }
+}
+
+/// One detected symmetry, as pairs of vertices.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VoteGroup {
+    /// The candidate global symmetry (the first group, unsplit).
+    pub global: bool,
+    /// Vertex pairs `[x, x′]`.
+    pub pairs: Vec<[u32; 2]>,
+    /// Sum of the members' supports.
+    pub support: u32,
+}
+
+/// The outcome of voting.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Votes {
+    /// The samples voted over (vertex ids).
+    pub samples: Vec<u32>,
+    /// Every candidate pair with its support.
+    pub candidates: Vec<CandidatePair>,
+    /// Symmetries, the global candidate first, then partial ones by support.
+    pub groups: Vec<VoteGroup>,
+    /// Absolute ε used (biharmonic units).
+    pub eps: f64,
+    /// Diameter used (biharmonic units).
+    pub diameter: f64,
+}
+
+/// Voting failed.
+#[derive(Debug, thiserror::Error)]
+pub enum VoteError {
+    /// The inputs disagree.
+    #[error("{0}")]
+    Mismatch(String),
+}
+
+/// Runs correspondence-space voting over `samples`.
+///
+/// # Errors
+/// Inputs of different meshes.
+pub fn vote(
+    emb: &Embedding,
+    desc: &Descriptor,
+    samples: &[u32],
+    opts: &VoteOptions,
+) -> Result<Votes, VoteError> {
+    if emb.n_verts != desc.n_verts {
+        return Err(VoteError::Mismatch(format!(
+            "embedding has {} vertices, descriptor {}",
+            emb.n_verts, desc.n_verts
+        )));
+    }
+    if let Some(&v) = samples.iter().find(|&&v| v as usize >= emb.n_verts) {
+        return Err(VoteError::Mismatch(format!(
+            "sample vertex {v} out of range (n_verts = {})",
+            emb.n_verts
+        )));
+    }
+    let m = samples.len();
+    let diam = emb.diameter;
+    let d = emb.distance_matrix(samples);
+    let crit = Criteria {
+        eps: opts.eps * diam,
+    };
+    let mut cands = candidate_pairs(
+        desc,
+        samples,
+        &d,
+        opts.per_sample,
+        opts.descriptor_threshold,
+        opts.min_separation * diam,
+    );
+    support(&mut cands, &d, m, crit);
+    let best = cands.iter().map(|p| p.support).max().unwrap_or(0);
+    let floor = ((opts.min_support * best as f64).ceil() as u32).max(2);
+    let kept: Vec<(u32, u32)> = cands
+        .iter()
+        .filter(|p| p.support >= floor)
+        .map(|p| (p.a, p.b))
+        .collect();
+    let supp: std::collections::HashMap<(u32, u32), u32> =
+        cands.iter().map(|p| ((p.a, p.b), p.support)).collect();
+    let mut groups = Vec::new();
+    let mut alive: Vec<bool> = vec![true; kept.len()];
+    while groups.len() < opts.max_symmetries {
+        let idx: Vec<usize> = (0..kept.len()).filter(|&i| alive[i]).collect();
+        if idx.len() < opts.min_pairs {
+            break;
+        }
+        let members = extract(&kept, &idx, &d, m, crit, opts.consistency);
+        for &i in &members {
+            alive[i] = false;
+        }
+        if members.len() < opts.min_pairs {
+            // The strongest remaining cluster is too small: drop its seed and go on.
+            if members.is_empty() {
+                break;
+            }
+            continue;
+        }
+        let pairs: Vec<(u32, u32)> = members.iter().map(|&i| kept[i]).collect();
+        let first = groups.is_empty();
+        let parts = if first {
+            vec![pairs]
+        } else {
+            components(&pairs, &d, m, opts.link_radius * diam)
+        };
+        for part in parts.into_iter().filter(|p| p.len() >= opts.min_pairs) {
+            groups.push(VoteGroup {
+                global: first,
+                support: part.iter().map(|p| supp[p]).sum(),
+                pairs: part
+                    .iter()
+                    .map(|&(a, b)| [samples[a as usize], samples[b as usize]])
+                    .collect(),
+            });
+        }
+    }
+    let first = usize::from(!groups.is_empty());
+    groups[first..].sort_by(|a, b| b.support.cmp(&a.support));
+    groups.truncate(opts.max_symmetries);
+    Ok(Votes {
+        samples: samples.to_vec(),
+        candidates: cands,
+        groups,
+        eps: crit.eps,
+        diameter: diam,
+    })
+}
+
+/// One mutually consistent, sample-disjoint set among `idx` by spectral extraction.
+fn extract(
+    pairs: &[(u32, u32)],
+    idx: &[usize],
+    d: &[f64],
+    m: usize,
+    crit: Criteria,
+    consistency: f64,
+) -> Vec<usize> {
+    let p = idx.len();
+    let sigma2 = (crit.eps * 0.5).powi(2);
+    let mut a = vec![0.0; p * p];
+    for i in 0..p {
+        for j in 0..p {
+            let (pi, pj) = (pairs[idx[i]], pairs[idx[j]]);
+            if i != j && crit.consistent(d, m, pi, pj) {
+                let (e1, e2) = Criteria::residuals(d, m, pi, pj);
+                a[i * p + j] = (-(e1 * e1 + e2 * e2) / (2.0 * sigma2)).exp();
+            }
+        }
+    }
+    // Power iteration from the uniform vector (A ≥ 0: Perron vector).
+    let mut x = vec![1.0 / (p as f64).sqrt(); p];
+    for _ in 0..200 {
+        let mut y: Vec<f64> = (0..p)
+            .map(|i| {
+                a[i * p..(i + 1) * p]
+                    .iter()
+                    .zip(&x)
+                    .map(|(u, v)| u * v)
+                    .sum::<f64>()
+                    + 1e-3 * x[i]
+            })
+            .collect();
+        let nrm = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(nrm > 0.0) {
+            break;
+        }
+        y.iter_mut().for_each(|v| *v /= nrm);
+        let delta: f64 = y.iter().zip(&x).map(|(u, v)| (u - v).abs()).sum();
+        x = y;
+        if delta < 1e-10 {
+            break;
+        }
+    }
+    let mut order: Vec<usize> = (0..p).collect();
+    order.sort_by(|&i, &j| x[j].total_cmp(&x[i]).then(i.cmp(&j)));
+    let mut group: Vec<usize> = Vec::new();
+    let mut used = std::collections::HashSet::new();
+    for &i in &order {
+        if x[i] <= 1e-9 * x[order[0]] && !group.is_empty() {
+            break;
+        }
+        let pi = pairs[idx[i]];
+        if used.contains(&pi.0) || used.contains(&pi.1) {
+            continue;
+        }
+        let ok = group.iter().filter(|&&g| a[i * p + g] > 0.0).count();
+        if group.is_empty() || ok as f64 >= consistency * group.len() as f64 {
+            used.insert(pi.0);
+            used.insert(pi.1);
+            group.push(i);
+        }
+    }
+    // Prune until every member agrees with `consistency` of the others (the greedy pass only
+    // checked the members present when each joined).
+    loop {
+        let agree: Vec<usize> = group
+            .iter()
+            .map(|&i| {
+                group
+                    .iter()
+                    .filter(|&&g| g != i && a[i * p + g] > 0.0)
+                    .count()
+            })
+            .collect();
+        let need = consistency * (group.len().saturating_sub(1)) as f64;
+        let Some((worst, _)) = agree
+            .iter()
+            .enumerate()
+            .filter(|&(_, &c)| (c as f64) < need)
+            .min_by_key(|&(_, &c)| c)
+        else {
+            break;
+        };
+        group.remove(worst);
+    }
+    group.into_iter().map(|i| idx[i]).collect()
+}
+
+/// Splits pairs into components: `p`, `q` linked when both ends are within `radius` (either
+/// orientation).
+fn components(pairs: &[(u32, u32)], d: &[f64], m: usize, radius: f64) -> Vec<Vec<(u32, u32)>> {
+    let at = |i: u32, j: u32| d[i as usize * m + j as usize];
+    let mut uf = UnionFind::new(pairs.len());
+    for i in 0..pairs.len() {
+        for j in i + 1..pairs.len() {
+            let (p, q) = (pairs[i], pairs[j]);
+            let direct = at(p.0, q.0).max(at(p.1, q.1));
+            let crossed = at(p.0, q.1).max(at(p.1, q.0));
+            if direct.min(crossed) < radius {
+                uf.union(i as u32, j as u32);
+            }
+        }
+    }
+    let mut by_root: std::collections::BTreeMap<u32, Vec<(u32, u32)>> = Default::default();
+    for (i, &p) in pairs.iter().enumerate() {
+        by_root.entry(uf.find(i as u32)).or_default().push(p);
+    }
+    let mut out: Vec<_> = by_root.into_values().collect();
+    out.sort_by(|a, b| b.len().cmp(&a.len()));
+    out
+}
