@@ -3,6 +3,7 @@
 
 pub mod commands;
 pub mod engine;
+pub mod eval;
 pub mod input;
 pub mod npy;
 pub mod profile;

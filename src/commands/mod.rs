@@ -5,4 +5,5 @@ pub mod bench_engine;
 pub mod cache;
 pub mod eigs;
 pub mod export;
+pub mod outputs;
 pub mod run;

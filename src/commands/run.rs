@@ -8,7 +8,6 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context;
-use symflow_stages::stage::Artifact;
 
 use crate::engine::exec::{execute, Event, ExecOptions, Item, NodeOutcome, Status};
 use crate::engine::items::collect_items;
@@ -104,16 +103,10 @@ fn status_word(s: &Status) -> &'static str {
     }
 }
 
-/// Writes `bytes` to `path` through a temp file and a rename.
-fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path)
-}
-
 /// Writes the outputs of an item's sink nodes into `dir`.
 fn write_item_outputs(
     dir: &Path,
+    item: &str,
     plan: &Plan,
     outputs: &[Option<Arc<Record>>],
 ) -> std::io::Result<()> {
@@ -122,27 +115,7 @@ fn write_item_outputs(
         let Some(record) = &outputs[i] else { continue };
         let id = &plan.nodes[i].id;
         for (port, artifact) in plan.nodes[i].stage.outputs().iter().zip(&record.outputs) {
-            match artifact {
-                Artifact::Spectrum(s) => {
-                    let text: String = s.evals.iter().map(|l| format!("{l:.17e}\n")).collect();
-                    write_atomic(
-                        &dir.join(format!("{id}.{}.eigenvalues.txt", port.name)),
-                        text.as_bytes(),
-                    )?;
-                }
-                Artifact::Mesh(m) => {
-                    let json =
-                        serde_json::to_vec_pretty(&m.report).map_err(std::io::Error::other)?;
-                    write_atomic(&dir.join(format!("{id}.{}.report.json", port.name)), &json)?;
-                }
-                Artifact::Operators(o) => {
-                    let json = serde_json::json!({"n_verts": o.n_verts(), "nnz": o.stiffness.nnz(), "source_area": o.source_area, "mass_scale": o.mass_scale});
-                    write_atomic(
-                        &dir.join(format!("{id}.{}.json", port.name)),
-                        json.to_string().as_bytes(),
-                    )?;
-                }
-            }
+            super::outputs::write_artifact(dir, item, id, port.name, artifact)?;
         }
     }
     Ok(())
@@ -314,9 +287,12 @@ pub fn run(
                 .iter()
                 .all(|o| matches!(o.status, Status::Hit | Status::Computed))
             {
-                if let Err(e) =
-                    write_item_outputs(&args.out.join(&items[item].name), &plan, &outputs)
-                {
+                if let Err(e) = write_item_outputs(
+                    &args.out.join(&items[item].name),
+                    &items[item].name,
+                    &plan,
+                    &outputs,
+                ) {
                     write_error.get_or_insert(anyhow::anyhow!(
                         "cannot write the outputs of {}: {e}",
                         items[item].name
@@ -330,7 +306,7 @@ pub fn run(
             if last_manifest.elapsed().as_secs_f64() >= 1.0 {
                 let json = serde_json::to_vec_pretty(&manifest(&plan, &profile, &items, &results))
                     .expect("json");
-                let _ = write_atomic(&args.out.join("run.json"), &json);
+                let _ = super::outputs::write_atomic(&args.out.join("run.json"), &json);
                 last_manifest = Instant::now();
             }
             progress.item_done(&items[item].name);
@@ -340,7 +316,7 @@ pub fn run(
     trace.flush()?;
     let json =
         serde_json::to_vec_pretty(&manifest(&plan, &profile, &items, &results)).expect("json");
-    write_atomic(&args.out.join("run.json"), &json)
+    super::outputs::write_atomic(&args.out.join("run.json"), &json)
         .with_context(|| format!("cannot write {}", args.out.join("run.json").display()))?;
     if let Some(e) = write_error {
         return Err(e);

@@ -2,7 +2,10 @@
 
 use std::fmt::Write as _;
 
-use symflow_stages::adapters::{EigsDenseStage, EigsStage, LaplacianStage, LoadStage};
+use symflow_stages::adapters::{
+    BdmStage, CharacterizeStage, EigsDenseStage, EigsStage, FmapStage, HksStage, LaplacianStage,
+    LoadStage, SampleStage, VoteStage, WksStage,
+};
 use symflow_stages::stage::{Artifact, Port, Stage, StageCtx, StageError};
 
 /// A stage behind an object-safe interface, with its params fingerprint.
@@ -114,6 +117,13 @@ pub fn kinds() -> Vec<KindInfo> {
         info::<LaplacianStage>(),
         info::<EigsStage>(),
         info::<EigsDenseStage>(),
+        info::<BdmStage>(),
+        info::<WksStage>(),
+        info::<HksStage>(),
+        info::<SampleStage>(),
+        info::<VoteStage>(),
+        info::<FmapStage>(),
+        info::<CharacterizeStage>(),
     ]
 }
 

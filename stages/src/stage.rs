@@ -10,9 +10,15 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
+use crate::bdm::Embedding;
+use crate::characterize::SymmetryReport;
+use crate::descriptors::Descriptor;
 use crate::eigs::Spectrum;
+use crate::fmap::Symmetries;
 use crate::laplacian::Operators;
 use crate::mesh::{Mesh, MeshReport};
+use crate::sample::Samples;
+use crate::vote::Votes;
 
 /// The type of a port: what flows along an edge. The planner checks every edge against it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -23,6 +29,18 @@ pub enum ArtifactKind {
     Operators,
     /// Eigenvalues and eigenvectors.
     Spectrum,
+    /// The biharmonic embedding.
+    Embedding,
+    /// Per-vertex signatures (WKS, HKS).
+    Descriptor,
+    /// Farthest-point samples.
+    Samples,
+    /// Voted pairs and their groups.
+    Votes,
+    /// Functional and vertex maps, one per symmetry.
+    Symmetries,
+    /// The characterized symmetries of a mesh (the pipeline's result).
+    Report,
 }
 
 impl fmt::Display for ArtifactKind {
@@ -65,6 +83,18 @@ pub enum Artifact {
     Operators(Operators),
     /// See [`ArtifactKind::Spectrum`].
     Spectrum(Spectrum),
+    /// See [`ArtifactKind::Embedding`].
+    Embedding(Embedding),
+    /// See [`ArtifactKind::Descriptor`].
+    Descriptor(Descriptor),
+    /// See [`ArtifactKind::Samples`].
+    Samples(Samples),
+    /// See [`ArtifactKind::Votes`].
+    Votes(Votes),
+    /// See [`ArtifactKind::Symmetries`].
+    Symmetries(Symmetries),
+    /// See [`ArtifactKind::Report`].
+    Report(SymmetryReport),
 }
 
 impl Artifact {
@@ -74,6 +104,12 @@ impl Artifact {
             Self::Mesh(_) => ArtifactKind::Mesh,
             Self::Operators(_) => ArtifactKind::Operators,
             Self::Spectrum(_) => ArtifactKind::Spectrum,
+            Self::Embedding(_) => ArtifactKind::Embedding,
+            Self::Descriptor(_) => ArtifactKind::Descriptor,
+            Self::Samples(_) => ArtifactKind::Samples,
+            Self::Votes(_) => ArtifactKind::Votes,
+            Self::Symmetries(_) => ArtifactKind::Symmetries,
+            Self::Report(_) => ArtifactKind::Report,
         }
     }
 }

@@ -1,9 +1,21 @@
 //! Thin adapters from the numerics to the [`crate::stage::Stage`] contract, one per kind.
 
+mod bdm;
+mod characterize;
+mod descriptors;
 mod eigs;
+mod fmap;
 mod laplacian;
 mod load;
+mod sample;
+mod vote;
 
+pub use bdm::BdmStage;
+pub use characterize::CharacterizeStage;
+pub use descriptors::{HksStage, WksStage};
 pub use eigs::{EigsDenseStage, EigsStage};
+pub use fmap::FmapStage;
 pub use laplacian::LaplacianStage;
 pub use load::{LoadParams, LoadStage};
+pub use sample::SampleStage;
+pub use vote::VoteStage;

@@ -1,0 +1,140 @@
+//! What `symflow run` writes for each item: the symmetry report (`symmetries.json`,
+//! `symmetry-<id>.map`, `fmap-<id>.txt`) and small summaries of other sink artifacts.
+
+use std::io::Write as _;
+use std::path::Path;
+
+use symflow_stages::characterize::SymmetryReport;
+use symflow_stages::fmap::SymmetryKind;
+use symflow_stages::stage::Artifact;
+
+/// Version of the `symmetries.json` schema.
+pub const SYMMETRIES_SCHEMA: u32 = 1;
+
+/// Writes `bytes` to `path` through a temp file and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
+    std::fs::write(&tmp, bytes)?;
+    std::fs::rename(&tmp, path)
+}
+
+/// The `symmetries.json` document of `report` for mesh `mesh` (the item name).
+pub fn symmetries_json(mesh: &str, report: &SymmetryReport) -> serde_json::Value {
+    let syms: Vec<serde_json::Value> = report
+        .symmetries
+        .iter()
+        .map(|s| {
+            serde_json::json!({
+                "id": s.id,
+                "kind": match s.kind { SymmetryKind::Global => "global", SymmetryKind::Partial => "partial" },
+                "support": s.support,
+                "coverage": s.coverage,
+                "distortion": s.distortion,
+                "offdiag_score": s.offdiag_score,
+                "cluster": s.cluster,
+                "k": s.k,
+                "pairs": s.pairs,
+                "map_file": format!("symmetry-{}.map", s.id),
+                "fmap_file": format!("fmap-{}.txt", s.id),
+                "notes": s.notes,
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "schema": SYMMETRIES_SCHEMA,
+        "mesh": mesh,
+        "n_vertices": report.n_vertices,
+        "diameter": report.diameter,
+        "symmetries": syms,
+    })
+}
+
+/// Writes the report files of one item into `dir`.
+pub fn write_report(dir: &Path, mesh: &str, report: &SymmetryReport) -> std::io::Result<()> {
+    let json =
+        serde_json::to_vec_pretty(&symmetries_json(mesh, report)).map_err(std::io::Error::other)?;
+    write_atomic(&dir.join("symmetries.json"), &json)?;
+    for s in &report.symmetries {
+        let mut map = Vec::with_capacity(s.map.len() * 6);
+        for t in &s.map {
+            writeln!(map, "{t}")?;
+        }
+        write_atomic(&dir.join(format!("symmetry-{}.map", s.id)), &map)?;
+        write_atomic(
+            &dir.join(format!("fmap-{}.txt", s.id)),
+            fmap_text(&s.fmap, s.k).as_bytes(),
+        )?;
+    }
+    Ok(())
+}
+
+/// `C` (`(k, k)` column-major) as text, one row per line.
+pub fn fmap_text(c: &[f64], k: usize) -> String {
+    let mut out = String::with_capacity(k * k * 12);
+    for i in 0..k {
+        let row: Vec<String> = (0..k).map(|j| format!("{:.9e}", c[j * k + i])).collect();
+        out.push_str(&row.join(" "));
+        out.push('\n');
+    }
+    out
+}
+
+/// Writes one sink artifact of node `id`, port `port`, into `dir`.
+pub fn write_artifact(
+    dir: &Path,
+    item: &str,
+    id: &str,
+    port: &str,
+    artifact: &Artifact,
+) -> std::io::Result<()> {
+    let json = |v: serde_json::Value| serde_json::to_vec_pretty(&v).map_err(std::io::Error::other);
+    let path = |ext: &str| dir.join(format!("{id}.{port}.{ext}"));
+    match artifact {
+        Artifact::Spectrum(s) => {
+            let text: String = s.evals.iter().map(|l| format!("{l:.17e}\n")).collect();
+            write_atomic(&path("eigenvalues.txt"), text.as_bytes())
+        }
+        Artifact::Mesh(m) => write_atomic(
+            &path("report.json"),
+            &serde_json::to_vec_pretty(&m.report).map_err(std::io::Error::other)?,
+        ),
+        Artifact::Operators(o) => write_atomic(
+            &path("json"),
+            &json(
+                serde_json::json!({"n_verts": o.n_verts(), "nnz": o.stiffness.nnz(), "source_area": o.source_area, "mass_scale": o.mass_scale}),
+            )?,
+        ),
+        Artifact::Embedding(e) => write_atomic(
+            &path("json"),
+            &json(
+                serde_json::json!({"n_verts": e.n_verts, "dim": e.dim, "zero_modes": e.zero_modes, "diameter": e.diameter}),
+            )?,
+        ),
+        Artifact::Descriptor(d) => write_atomic(
+            &path("json"),
+            &json(
+                serde_json::json!({"kind": d.kind, "n_verts": d.n_verts, "dim": d.dim, "scales": d.scales}),
+            )?,
+        ),
+        Artifact::Samples(s) => write_atomic(
+            &path("json"),
+            &json(
+                serde_json::json!({"vertices": s.vertices, "distance": format!("{:?}", s.distance), "radius": s.radius}),
+            )?,
+        ),
+        Artifact::Votes(v) => write_atomic(
+            &path("json"),
+            &json(
+                serde_json::json!({"eps": v.eps, "diameter": v.diameter, "candidates": v.candidates.len(),
+                "groups": v.groups.iter().map(|g| serde_json::json!({"global": g.global, "support": g.support, "pairs": g.pairs})).collect::<Vec<_>>()}),
+            )?,
+        ),
+        Artifact::Symmetries(s) => write_atomic(
+            &path("json"),
+            &json(
+                serde_json::json!({"n_verts": s.n_verts, "symmetries": s.maps.iter().map(|m| serde_json::json!({"kind": format!("{:?}", m.kind), "support": m.support, "k": m.k, "pairs": m.pairs, "notes": m.notes})).collect::<Vec<_>>()}),
+            )?,
+        ),
+        Artifact::Report(r) => write_report(dir, item, r),
+    }
+}
