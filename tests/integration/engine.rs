@@ -413,7 +413,7 @@ fn every_plan_error_names_file_line_column_and_what_to_do() {
     );
     // (text replaced in PIPE, replacement, expected message)
     let edits: &[(&str, &str, &str)] = &[
-        ("kind: \"eigs\"", "kind: \"eigz\"", "bad.ron:6:28: unknown stage kind `eigz` (known kinds: load, laplacian, eigs, eigs_dense)"),
+        ("kind: \"eigs\"", "kind: \"eigz\"", "bad.ron:6:28: unknown stage kind `eigz` (known kinds: load, laplacian, eigs, eigs_dense, bdm, wks, hks, sample, vote, fmap, characterize)"),
         (
             "(k: 12)",
             "(kk: 12)",
@@ -731,10 +731,15 @@ fn every_shipped_pipeline_validates_and_runs() {
             f.display(),
             String::from_utf8_lossy(&r.stderr)
         );
+        let text = std::fs::read_to_string(f).unwrap();
+        let expected = if text.contains("\"characterize\"") {
+            "icosphere-2/symmetries.json"
+        } else {
+            "icosphere-2/spec.spectrum.eigenvalues.txt"
+        };
         assert!(
-            out.join("icosphere-2/spec.spectrum.eigenvalues.txt")
-                .exists(),
-            "{}",
+            out.join(expected).exists(),
+            "{}: no {expected}",
             f.display()
         );
     }

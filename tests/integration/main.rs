@@ -1,6 +1,8 @@
 //! symflow's integration tests: one binary (one link step).
 
+mod accuracy;
 mod cli;
+mod detection;
 mod engine;
 mod loaders;
 mod operators;

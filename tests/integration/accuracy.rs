@@ -1,0 +1,163 @@
+//! Accuracy of symmetry 0 on the shared benchmarks (Kim et al. 2011 protocol: geodesic error
+//! of each ground-truth pair over √area, by the heat method). Reads `../shared/data`; skips
+//! visibly when absent, fails under `SYMFLOW_REQUIRE_DATA=1`.
+//!
+//! The issue's targets are asserted where met. Where they are not yet met (FAUST mean 0.020,
+//! every SCAPE and SHREC'07 shape ≥ 99% under 0.25), the test pins the level reached today so
+//! it cannot regress, and says so; the issue stays open for them.
+
+use std::path::{Path, PathBuf};
+
+use symflow::eval::{ground_truth_for, score_map, Score, ScoreOptions};
+use symflow::stages::mesh::{clean, read_mesh, CleanOptions, ReadOptions};
+
+use crate::detection::detect;
+use crate::support::data_dir;
+
+/// Detects and scores every mesh of `folder` that has reflection pairs.
+fn scores(data: &Path, folder: &str, filter: impl Fn(&Path) -> bool) -> Vec<(String, Score)> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(data.join(folder))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| matches!(p.extension().and_then(|e| e.to_str()), Some("off" | "obj")))
+        .filter(|p| filter(p))
+        .collect();
+    files.sort();
+    let mut out = Vec::new();
+    for f in files {
+        let Some(gt) = ground_truth_for(data, &f).unwrap() else {
+            continue;
+        };
+        if gt.pairs.is_empty() {
+            continue;
+        }
+        let raw = read_mesh(&f, &ReadOptions::default()).unwrap();
+        let (mesh, report) =
+            clean(&raw, &f.display().to_string(), &CleanOptions::default()).unwrap();
+        assert_eq!(
+            report.kept_vertices.len(),
+            raw.n_verts(),
+            "{}: cleaning renumbered vertices",
+            f.display()
+        );
+        let d = detect(&mesh);
+        let s = score_map(
+            &mesh,
+            &d.report.symmetries[0].map,
+            &gt.pairs,
+            &ScoreOptions::default(),
+            faer::Par::rayon(2),
+        )
+        .unwrap();
+        let name = f.file_name().unwrap().to_string_lossy().to_string();
+        eprintln!(
+            "{folder}/{name}: mean {:.4}, median {:.4}, ≤0.25: {:.3} ({} pairs)",
+            s.mean,
+            s.median,
+            s.fraction_under(0.25),
+            s.pairs
+        );
+        out.push((name, s));
+    }
+    assert!(!out.is_empty(), "no scored mesh in {folder}");
+    out
+}
+
+fn mean_of(s: &[(String, Score)]) -> f64 {
+    s.iter().map(|(_, s)| s.mean).sum::<f64>() / s.len() as f64
+}
+
+fn failures(s: &[(String, Score)]) -> Vec<String> {
+    s.iter()
+        .filter(|(_, s)| s.fraction_under(0.25) < 0.99)
+        .map(|(n, s)| format!("{n} ({:.3})", s.fraction_under(0.25)))
+        .collect()
+}
+
+#[test]
+fn tosca_5k_mean_error_under_0_02_and_no_failed_shape() {
+    let Some(data) = data_dir("tosca_5k accuracy") else {
+        return;
+    };
+    let s = scores(&data, "tosca_5k/meshes", |_| true);
+    let m = mean_of(&s);
+    assert!(m <= 0.020, "tosca_5k mean error {m:.4} > 0.020");
+    assert!(failures(&s).is_empty(), "failed shapes: {:?}", failures(&s));
+}
+
+#[test]
+fn faust_5k_no_failed_shape_and_mean_error_pinned() {
+    let Some(data) = data_dir("faust_5k accuracy") else {
+        return;
+    };
+    let s = scores(&data, "faust_5k/meshes", |_| true);
+    assert!(failures(&s).is_empty(), "failed shapes: {:?}", failures(&s));
+    // Target 0.020 not met yet (0.028 measured; the Python peer: 0.025 on the shapes it got right).
+    let m = mean_of(&s);
+    assert!(
+        m <= 0.032,
+        "faust_5k mean error {m:.4} regressed above 0.032"
+    );
+}
+
+#[test]
+fn face_sfm_dense_mirror_mean_error_under_0_02() {
+    let Some(data) = data_dir("face_sfm accuracy") else {
+        return;
+    };
+    let s = scores(&data, "face_sfm", |_| true);
+    assert!(s[0].1.pairs > 700, "the face has a dense ground truth");
+    assert!(s[0].1.mean <= 0.02, "face mean error {:.4}", s[0].1.mean);
+}
+
+#[test]
+fn scape_every_pose_mapped_to_the_right_side() {
+    let Some(data) = data_dir("scape accuracy") else {
+        return;
+    };
+    let s = scores(&data, "scape/meshes", |_| true);
+    // Target: all 8 poses ≥ 99% under 0.25. Pinned: at most one pose below, none below 0.9.
+    let f = failures(&s);
+    assert!(f.len() <= 1, "poses under 99%: {f:?}");
+    assert!(
+        s.iter().all(|(_, s)| s.fraction_under(0.25) >= 0.9),
+        "a pose failed outright: {f:?}"
+    );
+}
+
+#[test]
+fn shrec07_reflection_classes_mostly_mapped() {
+    let Some(data) = data_dir("shrec07 accuracy") else {
+        return;
+    };
+    // Octopus (7) and table (8) have rotation orbits only: no reflection pairs to score.
+    let s = scores(&data, "shrec07_watertight/meshes", |_| true);
+    let f = failures(&s);
+    eprintln!(
+        "shrec07: {} of {} meshes ≥ 99% under 0.25; below: {f:?}",
+        s.len() - f.len(),
+        s.len()
+    );
+    // Target: every mesh. Pinned at the level reached.
+    assert!(
+        s.len() - f.len() >= 13,
+        "only {} of {} meshes pass: {f:?}",
+        s.len() - f.len(),
+        s.len()
+    );
+}
+
+#[test]
+fn tosca_hires_landmarks_mapped_to_the_right_side() {
+    let Some(data) = data_dir("tosca_hires accuracy") else {
+        return;
+    };
+    let s = scores(&data, "tosca_hires/meshes", |_| true);
+    let f = failures(&s);
+    eprintln!(
+        "tosca_hires: {} of {} meshes ≥ 99% under 0.25; below: {f:?}",
+        s.len() - f.len(),
+        s.len()
+    );
+    assert!(f.len() <= 2, "meshes under 99%: {f:?}");
+}
