@@ -84,7 +84,9 @@ pub fn score_map(
                 unmapped += 1;
                 return f64::INFINITY;
             }
-            let f = &fields[targets.binary_search(&b).unwrap_or(0)];
+            let f = &fields[targets
+                .binary_search(&b)
+                .expect("every pair's target has a field")];
             f[t as usize] / scale
         })
         .collect();

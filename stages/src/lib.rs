@@ -14,6 +14,7 @@ pub mod adapters;
 pub mod bdm;
 pub mod characterize;
 pub mod descriptors;
+pub mod detect;
 pub mod eigs;
 pub mod fmap;
 pub mod geodesic;

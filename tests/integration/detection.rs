@@ -4,54 +4,21 @@
 
 use std::process::Command;
 
-use symflow::stages::bdm::{
-    biharmonic_embedding, exact_biharmonic_distances, BdmOptions, Embedding,
-};
-use symflow::stages::characterize::{characterize, CharacterizeOptions, SymmetryReport};
-use symflow::stages::descriptors::{hks, relative_l1, wks, Descriptor, HksOptions, WksOptions};
+use symflow::stages::bdm::{biharmonic_embedding, exact_biharmonic_distances, BdmOptions};
+use symflow::stages::descriptors::{hks, relative_l1, wks, HksOptions, WksOptions};
+use symflow::stages::detect::{detect_symmetries, DetectOptions, Detection};
 use symflow::stages::eigs::{eigs, EigsOptions, SolverKind, Spectrum};
-use symflow::stages::fmap::{symmetry_maps, FmapOptions, SymmetryKind};
+use symflow::stages::fmap::SymmetryKind;
 use symflow::stages::geodesic::{HeatGeodesics, HeatOptions};
 use symflow::stages::mesh::Mesh;
-use symflow::stages::sample::{farthest_point_sampling, SampleOptions};
 use symflow::stages::shapes;
-use symflow::stages::vote::{vote, Criteria, VoteOptions, Votes};
+use symflow::stages::vote::{Criteria, VoteOptions};
 
 use crate::support;
 
-/// Everything the default pipeline computes for one mesh, with default parameters.
-pub struct Detected {
-    pub emb: Embedding,
-    pub desc: Descriptor,
-    pub votes: Votes,
-    pub report: SymmetryReport,
-}
-
-/// Runs laplacian → eigs (k = 100) → bdm, wks → sample → vote → fmap → characterize.
-pub fn detect(mesh: &Mesh) -> Detected {
-    let par = faer::Par::rayon(2);
-    let ops = support::ops(mesh, true);
-    let spec = eigs(
-        &ops,
-        &EigsOptions {
-            k: 100,
-            ..Default::default()
-        },
-        par,
-    )
-    .unwrap();
-    let emb = biharmonic_embedding(&spec, &BdmOptions::default()).unwrap();
-    let desc = wks(&spec, &WksOptions::default()).unwrap();
-    let samples = farthest_point_sampling(mesh, &emb, &SampleOptions::default(), par).unwrap();
-    let votes = vote(&emb, &desc, &samples.vertices, &VoteOptions::default()).unwrap();
-    let syms = symmetry_maps(mesh, &spec, &emb, &votes, &FmapOptions::default());
-    let report = characterize(mesh, &emb, &syms, &CharacterizeOptions::default());
-    Detected {
-        emb,
-        desc,
-        votes,
-        report,
-    }
+/// The default pipeline's chain with default parameters, on 2 threads.
+pub fn detect(mesh: &Mesh) -> Detection {
+    detect_symmetries(mesh, &DetectOptions::default(), faer::Par::rayon(2)).unwrap()
 }
 
 #[test]
@@ -107,7 +74,7 @@ fn voted_pairs_meet_the_papers_necessary_conditions() {
     let opts = VoteOptions::default();
     assert!(!d.votes.groups.is_empty());
     let crit = Criteria { eps: d.votes.eps };
-    assert!((d.votes.eps - opts.eps * d.emb.diameter).abs() < 1e-12);
+    assert!((d.votes.eps - opts.eps * d.embedding.diameter).abs() < 1e-12);
     // Median of every sample's nearest descriptor distance: the scale of the WKS criterion.
     let s = &d.votes.samples;
     let mut nearest: Vec<f64> = s
@@ -116,24 +83,28 @@ fn voted_pairs_meet_the_papers_necessary_conditions() {
             s.iter()
                 .filter(|&&b| {
                     b != a
-                        && d.emb.dist(a as usize, b as usize)
-                            >= opts.min_separation * d.emb.diameter
+                        && d.embedding.dist(a as usize, b as usize)
+                            >= opts.min_separation * d.embedding.diameter
                 })
-                .map(|&b| relative_l1(d.desc.row(a as usize), d.desc.row(b as usize)))
+                .map(|&b| relative_l1(d.descriptor.row(a as usize), d.descriptor.row(b as usize)))
                 .fold(f64::INFINITY, f64::min)
         })
         .collect();
     nearest.sort_by(f64::total_cmp);
     let cut = opts.descriptor_threshold * nearest[nearest.len() / 2];
     let index = |v: u32| s.iter().position(|&x| x == v).unwrap() as u32;
-    let dm = d.emb.distance_matrix(s);
+    let dm = d.embedding.distance_matrix(s);
     for g in &d.votes.groups {
         for p in &g.pairs {
             // Local intrinsic geometry criterion: WKS(x) ≈ WKS(x′).
-            let w = relative_l1(d.desc.row(p[0] as usize), d.desc.row(p[1] as usize));
+            let w = relative_l1(
+                d.descriptor.row(p[0] as usize),
+                d.descriptor.row(p[1] as usize),
+            );
             assert!(w <= cut, "pair {p:?}: WKS distance {w} above {cut}");
             assert!(
-                d.emb.dist(p[0] as usize, p[1] as usize) >= opts.min_separation * d.emb.diameter
+                d.embedding.dist(p[0] as usize, p[1] as usize)
+                    >= opts.min_separation * d.embedding.diameter
             );
             // Intrinsic distance criterion with most other pairs of the same symmetry: the
             // global group at the extraction's own bar; a partial component is part of an
@@ -166,7 +137,9 @@ fn voted_pairs_meet_the_papers_necessary_conditions() {
         .pairs
         .iter()
         .filter(|p| {
-            d.emb.dist(c.mirror[p[0] as usize] as usize, p[1] as usize) < 0.05 * d.emb.diameter
+            d.embedding
+                .dist(c.mirror[p[0] as usize] as usize, p[1] as usize)
+                < 0.05 * d.embedding.diameter
         })
         .count();
     assert!(

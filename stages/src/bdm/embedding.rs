@@ -68,10 +68,7 @@ pub struct Embedding {
 /// [`BdmError::NoNonZeroMode`].
 pub fn biharmonic_embedding(spec: &Spectrum, opts: &BdmOptions) -> Result<Embedding, BdmError> {
     let k = opts.k.unwrap_or(spec.k).min(spec.k);
-    let lmax = spec.evals[..k].iter().fold(0.0_f64, |a, &l| a.max(l.abs()));
-    let modes: Vec<usize> = (0..k)
-        .filter(|&i| spec.evals[i] > opts.zero_tol * lmax)
-        .collect();
+    let modes = spec.nonzero_modes(k, opts.zero_tol);
     if modes.is_empty() {
         return Err(BdmError::NoNonZeroMode { k });
     }

@@ -34,46 +34,26 @@ pub fn exact_biharmonic_distances(
         let mean: f64 = col.iter().zip(&ops.mass).map(|(x, w)| x * w).sum::<f64>() / area;
         col.iter_mut().for_each(|x| *x -= mean);
     };
+    // Column j of g becomes g_{verts[j]}, solved in place, `block` columns at a time.
     let mut g = Mat::<f64>::zeros(n, m);
     for start in (0..m).step_by(block) {
-        let c = block.min(m - start);
-        let mut rhs = Mat::<f64>::zeros(n, c);
-        for j in 0..c {
-            let col = rhs
-                .col_mut(j)
-                .try_as_col_major_mut()
-                .unwrap()
-                .as_slice_mut();
+        let cols = start..(start + block).min(m);
+        for j in cols.clone() {
+            let col = column(&mut g, j);
             for (x, w) in col.iter_mut().zip(&ops.mass) {
                 *x = -w / area;
             }
-            col[verts[start + j] as usize] += 1.0;
+            col[verts[j] as usize] += 1.0;
         }
-        fact.solve_in_place(rhs.as_mut());
-        for j in 0..c {
-            let col = rhs
-                .col_mut(j)
-                .try_as_col_major_mut()
-                .unwrap()
-                .as_slice_mut();
+        fact.solve_in_place(g.as_mut().subcols_mut(start, cols.len()));
+        for j in cols.clone() {
+            let col = column(&mut g, j);
             project(col);
-            for (x, w) in col.iter_mut().zip(&ops.mass) {
-                *x *= w;
-            }
+            col.iter_mut().zip(&ops.mass).for_each(|(x, w)| *x *= w);
         }
-        fact.solve_in_place(rhs.as_mut());
-        for j in 0..c {
-            let col = rhs
-                .col_mut(j)
-                .try_as_col_major_mut()
-                .unwrap()
-                .as_slice_mut();
-            project(col);
-            g.col_mut(start + j)
-                .try_as_col_major_mut()
-                .unwrap()
-                .as_slice_mut()
-                .copy_from_slice(col);
+        fact.solve_in_place(g.as_mut().subcols_mut(start, cols.len()));
+        for j in cols {
+            project(column(&mut g, j));
         }
     }
     let mut d = vec![0.0; m * m];
@@ -85,4 +65,12 @@ pub fn exact_biharmonic_distances(
         }
     }
     Ok(d)
+}
+
+/// Column `j` of `g` as a slice.
+fn column(g: &mut Mat<f64>, j: usize) -> &mut [f64] {
+    g.col_mut(j)
+        .try_as_col_major_mut()
+        .expect("a Mat's columns are contiguous")
+        .as_slice_mut()
 }

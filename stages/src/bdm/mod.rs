@@ -4,6 +4,6 @@
 mod embedding;
 mod exact;
 
-pub(crate) use embedding::{argmax as argmax_pub, sq_dist};
+pub(crate) use embedding::{argmax, sq_dist};
 pub use embedding::{biharmonic_embedding, BdmError, BdmOptions, Embedding};
 pub use exact::exact_biharmonic_distances;

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{cluster_1d, offdiag_score};
 use crate::bdm::Embedding;
-use crate::fmap::{distortion, vertex_areas, Symmetries, SymmetryKind};
+use crate::fmap::{distortion, probes, vertex_areas, Symmetries, SymmetryKind};
 use crate::mesh::Mesh;
 
 /// Parameters of `characterize`.
@@ -83,10 +83,7 @@ pub fn characterize(
             let region: Vec<u32> = (0..s.map.len() as u32)
                 .filter(|&v| s.map[v as usize] >= 0)
                 .collect();
-            let count = opts.distortion_probes.min(region.len());
-            let probes: Vec<u32> = (0..count)
-                .map(|i| region[i * region.len() / count.max(1)])
-                .collect();
+            let probes = probes(&region, opts.distortion_probes);
             let images: Vec<u32> = probes.iter().map(|&v| s.map[v as usize] as u32).collect();
             CharacterizedSymmetry {
                 id: 0,

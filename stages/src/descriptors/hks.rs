@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::signature::{nonzero_modes, weighted_squares, Descriptor, DescriptorError};
+use super::signature::{weighted_squares, Descriptor, DescriptorError};
 use crate::eigs::Spectrum;
 
 /// Parameters of `hks`.
@@ -35,7 +35,7 @@ pub fn hks(spec: &Spectrum, opts: &HksOptions) -> Result<Descriptor, DescriptorE
     if opts.n_times == 0 {
         return Err(DescriptorError::Invalid("hks needs n_times ≥ 1".into()));
     }
-    let modes = nonzero_modes(spec, opts.zero_tol);
+    let modes = spec.nonzero_modes(spec.k, opts.zero_tol);
     if modes.len() < 2 {
         return Err(DescriptorError::TooFewModes {
             kind: "hks",

@@ -55,14 +55,6 @@ pub fn relative_l1(a: &[f64], b: &[f64]) -> f64 {
     }
 }
 
-/// Indices of the non-zero modes (`λ > zero_tol · λ_max`).
-pub(crate) fn nonzero_modes(spec: &Spectrum, zero_tol: f64) -> Vec<usize> {
-    let lmax = spec.evals.iter().fold(0.0_f64, |a, &l| a.max(l.abs()));
-    (0..spec.k)
-        .filter(|&i| spec.evals[i] > zero_tol * lmax)
-        .collect()
-}
-
 /// `values[v, j] = Σ_i φ_i(v)² · weights[j][i]` over `modes`, row-major `(n_verts, dim)`.
 pub(crate) fn weighted_squares(spec: &Spectrum, modes: &[usize], weights: &[Vec<f64>]) -> Vec<f64> {
     use rayon::prelude::*;

@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::signature::{nonzero_modes, weighted_squares, Descriptor, DescriptorError};
+use super::signature::{weighted_squares, Descriptor, DescriptorError};
 use crate::eigs::Spectrum;
 
 /// Parameters of `wks`.
@@ -42,7 +42,7 @@ pub fn wks(spec: &Spectrum, opts: &WksOptions) -> Result<Descriptor, DescriptorE
             "wks needs n_energies ≥ 1 and variance > 0".into(),
         ));
     }
-    let modes = nonzero_modes(spec, opts.zero_tol);
+    let modes = spec.nonzero_modes(spec.k, opts.zero_tol);
     let logs: Vec<f64> = modes.iter().map(|&i| spec.evals[i].ln()).collect();
     let (lo, hi) = (logs[0..].first(), logs.last());
     let (Some(&lo), Some(&hi)) = (lo, hi) else {

@@ -116,6 +116,16 @@ impl Spectrum {
             .fold(0.0, f64::max)
     }
 
+    /// Indices among the first `k` eigenpairs that are not zero modes (one zero mode per
+    /// connected component): `λ > zero_tol · max |λ|` over those `k`.
+    pub fn nonzero_modes(&self, k: usize, zero_tol: f64) -> Vec<usize> {
+        let k = k.min(self.k);
+        let lmax = self.evals[..k].iter().fold(0.0_f64, |a, &l| a.max(l.abs()));
+        (0..k)
+            .filter(|&i| self.evals[i] > zero_tol * lmax)
+            .collect()
+    }
+
     /// Column `i` of `Φ`, `(n_verts,)`.
     pub fn evec(&self, i: usize) -> &[f64] {
         &self.evecs[i * self.n_verts..(i + 1) * self.n_verts]

@@ -9,6 +9,7 @@ mod zoomout;
 
 pub use fit::{apply_rows, fit_map, fit_rows};
 pub use nn::{descend, gather_rows, nearest_rows};
+pub(crate) use partial::probes;
 pub use partial::{distortion, partial_map, PartialMap, PartialOptions};
 pub use symmetries::{
     symmetry_maps, vertex_areas, FmapOptions, Symmetries, SymmetryKind, SymmetryMap,

@@ -101,7 +101,8 @@ pub fn distortion(emb: &Embedding, verts: &[u32], images: &[u32]) -> f64 {
     sum / (m * (m - 1) / 2) as f64 / emb.diameter
 }
 
-fn probes(region: &[u32], count: usize) -> Vec<u32> {
+/// At most `count` vertices of `region`, evenly spaced through it.
+pub(crate) fn probes(region: &[u32], count: usize) -> Vec<u32> {
     if region.len() <= count {
         return region.to_vec();
     }

@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::fit::{apply_rows, fit_map, fit_rows};
+use super::fit::{apply_rows, fit_rows};
 use super::nn::{descend, gather_rows, nearest_rows};
 use crate::eigs::Spectrum;
 use crate::geodesic::EdgeGraph;
@@ -120,32 +120,36 @@ pub fn global_map(
     };
     let ones = vec![1.0; samples.len()];
     let mut k = k0;
+    let mut xs = gather_rows(phi, n, k, Some(&samples));
     let mut t_s: Vec<u32>;
     loop {
-        let xs = gather_rows(phi, n, k, Some(&samples));
-        let y = apply_rows(&xs, &c, k);
-        t_s = nearest_rows(&y, &xs, k);
+        t_s = nearest_rows(&apply_rows(&xs, &c, k), &xs, k);
         if k >= kf {
             break;
         }
         let k2 = (k + step).min(kf);
-        let a = gather_rows(phi, n, k2, Some(&samples));
+        // The samples' rows at the next size serve the fit now and the search next round.
+        xs = gather_rows(phi, n, k2, Some(&samples));
         let images: Vec<u32> = t_s.iter().map(|&i| samples[i as usize]).collect();
         let b = gather_rows(phi, n, k2, Some(&images));
-        c = fit_rows(&a, &b, &ones, &spec.evals[..k2], k2, 0.0);
+        c = fit_rows(&xs, &b, &ones, &spec.evals[..k2], k2, 0.0);
         k = k2;
     }
     notes.push(format!(
         "zoomout {k0}→{kf} step {step} on {} samples",
         samples.len()
     ));
-    let all: Vec<u32> = (0..n as u32).collect();
     let x_all = gather_rows(phi, n, kf, None);
+    // C of a dense map, reusing the rows of Φ already gathered (the fit of `fit_map`).
+    let fit_all = |map: &[u32]| {
+        let b = gather_rows(phi, n, kf, Some(map));
+        fit_rows(&x_all, &b, mass, &spec.evals[..kf], kf, 0.0)
+    };
     let mut map: Vec<u32>;
     if n <= opts.exact_max {
         map = nearest_rows(&apply_rows(&x_all, &c, kf), &x_all, kf);
         for _ in 0..opts.final_iterations {
-            c = fit_map(phi, n, &spec.evals, mass, &map, &all, kf, 0.0);
+            c = fit_all(&map);
             map = nearest_rows(&apply_rows(&x_all, &c, kf), &x_all, kf);
         }
         notes.push(format!(
@@ -184,7 +188,7 @@ pub fn global_map(
             "warning: the map fixes {fixed} of {n} vertices (near identity)"
         ));
     }
-    let fmap = fit_map(phi, n, &spec.evals, mass, &map, &all, kf, 0.0);
+    let fmap = fit_all(&map);
     DenseMap {
         map,
         fmap,

@@ -60,9 +60,17 @@ impl EdgeGraph {
     /// `source`, visiting only vertices whose distance improves: the incremental step of
     /// farthest-point sampling.
     pub fn relax_from(&self, source: usize, dist: &mut [f64]) {
-        let mut heap = BinaryHeap::new();
         dist[source] = 0.0;
-        heap.push(Entry(0.0, source as u32));
+        self.grow(vec![source as u32], dist, None);
+    }
+
+    /// Dijkstra from `seeds` (whose `dist` is already set), lowering `dist` and, when given,
+    /// carrying each seed's `label` to the vertices it reaches first.
+    fn grow(&self, seeds: Vec<u32>, dist: &mut [f64], mut label: Option<&mut [u32]>) {
+        let mut heap: BinaryHeap<Entry> = seeds
+            .into_iter()
+            .map(|s| Entry(dist[s as usize], s))
+            .collect();
         while let Some(Entry(d, v)) = heap.pop() {
             if d > dist[v as usize] {
                 continue;
@@ -71,10 +79,27 @@ impl EdgeGraph {
                 let nd = d + len;
                 if nd < dist[w as usize] {
                     dist[w as usize] = nd;
+                    if let Some(l) = label.as_deref_mut() {
+                        l[w as usize] = l[v as usize];
+                    }
                     heap.push(Entry(nd, w));
                 }
             }
         }
+    }
+
+    /// Geodesic Voronoi cells along edges: for every vertex, the index (into `sources`) of its
+    /// nearest source, `(n_verts,)`; `u32::MAX` where unreachable.
+    pub fn voronoi(&self, sources: &[u32]) -> Vec<u32> {
+        let n = self.n_verts();
+        let mut dist = vec![f64::INFINITY; n];
+        let mut label = vec![u32::MAX; n];
+        for (i, &s) in sources.iter().enumerate() {
+            dist[s as usize] = 0.0;
+            label[s as usize] = i as u32;
+        }
+        self.grow(sources.to_vec(), &mut dist, Some(&mut label));
+        label
     }
 }
 
@@ -100,35 +125,5 @@ impl Ord for Entry {
     fn cmp(&self, o: &Self) -> Ordering {
         // Min-heap on distance.
         o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
-    }
-}
-
-impl EdgeGraph {
-    /// Geodesic Voronoi cells along edges: for every vertex, the index (into `sources`) of its
-    /// nearest source, `(n_verts,)`; `u32::MAX` where unreachable.
-    pub fn voronoi(&self, sources: &[u32]) -> Vec<u32> {
-        let n = self.n_verts();
-        let mut dist = vec![f64::INFINITY; n];
-        let mut label = vec![u32::MAX; n];
-        let mut heap = BinaryHeap::new();
-        for (i, &s) in sources.iter().enumerate() {
-            dist[s as usize] = 0.0;
-            label[s as usize] = i as u32;
-            heap.push(Entry(0.0, s));
-        }
-        while let Some(Entry(d, v)) = heap.pop() {
-            if d > dist[v as usize] {
-                continue;
-            }
-            for &(w, len) in self.neighbours(v as usize) {
-                let nd = d + len;
-                if nd < dist[w as usize] {
-                    dist[w as usize] = nd;
-                    label[w as usize] = label[v as usize];
-                    heap.push(Entry(nd, w));
-                }
-            }
-        }
-        label
     }
 }

@@ -109,7 +109,7 @@ pub fn farthest_point_sampling(
     loop {
         vertices.push(v as u32);
         add(v, &mut nearest);
-        let (far, _) = crate::bdm::argmax_pub(&nearest);
+        let (far, _) = crate::bdm::argmax(&nearest);
         if vertices.len() == m {
             break;
         }
