@@ -123,6 +123,22 @@ impl Embedding {
         d
     }
 
+    /// Distances among `verts` through one Gram product, `(m, m)`:
+    /// `d_ij = √max(0, ‖e_i‖² + ‖e_j‖² − 2 e_i·e_j)`. Faster than [`Self::distance_matrix`] for
+    /// many vertices; absolute error about `1e-8 ·` the embedding's norm from cancellation.
+    pub fn gram_distances(&self, verts: &[u32]) -> Vec<f64> {
+        let m = verts.len();
+        let e = faer::Mat::<f64>::from_fn(m, self.dim, |i, c| self.row(verts[i] as usize)[c]);
+        let g = &e * e.transpose();
+        let mut d = vec![0.0; m * m];
+        for j in 0..m {
+            for i in 0..m {
+                d[j * m + i] = (g[(i, i)] + g[(j, j)] - 2.0 * g[(i, j)]).max(0.0).sqrt();
+            }
+        }
+        d
+    }
+
     fn estimate_diameter(&self) -> f64 {
         let mut best = 0.0_f64;
         let mut v = 0;

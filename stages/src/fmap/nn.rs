@@ -3,6 +3,7 @@
 //! good start, for meshes too large for the `O(q · t · d)` exact search.
 
 use faer::linalg::matmul::matmul;
+use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::{Accum, Mat, Par};
 use rayon::prelude::*;
 
@@ -25,39 +26,57 @@ pub fn gather_rows(src: &[f64], n: usize, d: usize, rows: Option<&[u32]>) -> Vec
 
 /// For each row of `queries` (`(q, d)` row-major), the index of the nearest row of `targets`
 /// (`(t, d)` row-major), exactly (lowest index on ties).
+///
+/// One product per tile gives `‖x_j‖² − 2 x_j·q_i` for a tile of targets and a block of
+/// queries: `[x_j, ‖x_j‖²] · [−2 q_i; 1]`. Tiles are sized so the product stays in cache.
 pub fn nearest_rows(queries: &[f64], targets: &[f64], d: usize) -> Vec<u32> {
+    const QB: usize = 64;
+    const TB: usize = 2048;
     let t = targets.len() / d;
-    let x = Mat::<f64>::from_fn(t, d, |i, j| targets[i * d + j]);
-    let x2: Vec<f64> = (0..t)
-        .map(|i| sq_norm(&targets[i * d..(i + 1) * d]))
-        .collect();
-    const B: usize = 128;
+    let norms: Vec<f64> = targets.chunks(d).map(sq_norm).collect();
+    let xa = Mat::<f64>::from_fn(
+        t,
+        d + 1,
+        |i, j| if j < d { targets[i * d + j] } else { norms[i] },
+    );
     let mut out = vec![0u32; queries.len() / d];
-    out.par_chunks_mut(B)
-        .zip(queries.par_chunks(B * d))
+    out.par_chunks_mut(QB)
+        .zip(queries.par_chunks(QB * d))
         .for_each(|(dst, qs)| {
             let b = dst.len();
-            let q = Mat::<f64>::from_fn(d, b, |j, i| qs[i * d + j]);
-            // (t, b): column i holds x_j · q_i for every target j, contiguous.
-            let mut g = Mat::<f64>::zeros(t, b);
-            matmul(
-                g.as_mut(),
-                Accum::Replace,
-                x.as_ref(),
-                q.as_ref(),
-                1.0,
-                Par::Seq,
+            let qa = Mat::<f64>::from_fn(
+                d + 1,
+                b,
+                |j, i| if j < d { -2.0 * qs[i * d + j] } else { 1.0 },
             );
-            for (i, o) in dst.iter_mut().enumerate() {
-                let col = g.col(i).try_as_col_major().expect("contiguous").as_slice();
-                let mut best = (f64::INFINITY, 0u32);
-                for (j, (&xj, &gj)) in x2.iter().zip(col).enumerate() {
-                    let s = xj - 2.0 * gj;
-                    if s < best.0 {
-                        best = (s, j as u32);
+            let mut g = Mat::<f64>::zeros(TB.min(t), b);
+            let mut best = vec![(f64::INFINITY, 0u32); b];
+            for t0 in (0..t).step_by(TB) {
+                let tl = TB.min(t - t0);
+                let mut gv = g.as_mut().subrows_mut(0, tl);
+                matmul(
+                    gv.rb_mut(),
+                    Accum::Replace,
+                    xa.as_ref().subrows(t0, tl),
+                    qa.as_ref(),
+                    1.0,
+                    Par::Seq,
+                );
+                for (i, bi) in best.iter_mut().enumerate() {
+                    let col = gv
+                        .rb()
+                        .col(i)
+                        .try_as_col_major()
+                        .expect("contiguous")
+                        .as_slice();
+                    let (s, j) = argmin(col);
+                    if s < bi.0 {
+                        *bi = (s, (t0 + j) as u32);
                     }
                 }
-                *o = best.1;
+            }
+            for (o, bi) in dst.iter_mut().zip(&best) {
+                *o = bi.1;
             }
         });
     out
@@ -88,6 +107,24 @@ pub fn descend(graph: &EdgeGraph, targets: &[f64], d: usize, query: &[f64], star
         }
     }
     best.1
+}
+
+/// The smallest entry and its first index (`(∞, 0)` when none is below ∞). Lane-wise minima
+/// over chunks of 8 (vectorizable), then one search for the first position of the minimum.
+fn argmin(col: &[f64]) -> (f64, usize) {
+    let mut lanes = [f64::INFINITY; 8];
+    let chunks = col.chunks_exact(8);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (l, &x) in lanes.iter_mut().zip(c) {
+            *l = if x < *l { x } else { *l };
+        }
+    }
+    let m = lanes
+        .iter()
+        .chain(rest)
+        .fold(f64::INFINITY, |a, &b| if b < a { b } else { a });
+    (m, col.iter().position(|&x| x == m).unwrap_or(0))
 }
 
 fn sq_norm(a: &[f64]) -> f64 {

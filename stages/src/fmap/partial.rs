@@ -90,14 +90,11 @@ pub fn distortion(emb: &Embedding, verts: &[u32], images: &[u32]) -> f64 {
     if m < 2 || emb.diameter <= 0.0 {
         return 0.0;
     }
-    let mut sum = 0.0;
-    for i in 0..m {
-        for j in i + 1..m {
-            let a = emb.dist(verts[i] as usize, verts[j] as usize);
-            let b = emb.dist(images[i] as usize, images[j] as usize);
-            sum += (a - b).abs();
-        }
-    }
+    let (a, b) = (emb.gram_distances(verts), emb.gram_distances(images));
+    let sum: f64 = (0..m)
+        .flat_map(|i| (i + 1..m).map(move |j| (i, j)))
+        .map(|(i, j)| (a[i * m + j] - b[i * m + j]).abs())
+        .sum();
     sum / (m * (m - 1) / 2) as f64 / emb.diameter
 }
 
