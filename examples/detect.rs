@@ -2,7 +2,7 @@
 //! symmetry 0 against the shared ground truth, with each stage's time.
 //! `cargo run --release --example detect -- ../shared/data MESH...`
 //! Overrides for experiments (environment): NS (n_sample), KI, KF, MU, STEP, FI (ZoomOut),
-//! LR (vote link radius), MAXS (max symmetries), GONLY (global symmetry only).
+//! ZS (ZoomOut samples), LR (vote link radius), MAXS (max symmetries), GONLY (global symmetry only).
 
 use std::path::PathBuf;
 
@@ -20,7 +20,7 @@ fn options() -> DetectOptions {
     }
     let z = &mut o.fmap.zoomout;
     if let Some(x) = env("KI") {
-        z.k_init = x as usize;
+        z.k_init = vec![x as usize];
     }
     if let Some(x) = env("KF") {
         z.k_final = x as usize;
@@ -30,6 +30,9 @@ fn options() -> DetectOptions {
     }
     if let Some(x) = env("STEP") {
         z.step = x as usize;
+    }
+    if let Some(x) = env("ZS") {
+        z.samples = x as usize;
     }
     if let Some(x) = env("FI") {
         z.final_iterations = x as usize;
@@ -44,6 +47,24 @@ fn options() -> DetectOptions {
         o.vote.max_symmetries = 1;
     }
     o
+}
+
+/// Leg-tip vertices (front left, back left, back right, front right) of a TOSCA four-legged
+/// animal from its landmark file, or nothing.
+fn leg_tips(data: &std::path::Path, mesh: &std::path::Path) -> Vec<u32> {
+    let stem = mesh.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+    let class: String = stem.chars().take_while(|c| c.is_alphabetic()).collect();
+    if !mesh.to_string_lossy().contains("tosca_hires")
+        || !["cat", "dog", "wolf"].contains(&class.as_str())
+    {
+        return Vec::new();
+    }
+    let pid = std::fs::read_to_string(data.join(format!("tosca_hires/corrs/{class}.pid"))).unwrap();
+    let v: Vec<u32> = pid
+        .lines()
+        .filter_map(|l| l.split_whitespace().next()?.parse().ok())
+        .collect();
+    [5, 7, 9, 11].iter().map(|&k| v[k]).collect()
 }
 
 fn main() {
@@ -76,6 +97,19 @@ fn main() {
             d.votes.groups.len()
         );
         let s0 = &d.report.symmetries[0];
+        let e = &d.embedding;
+        let viol: f64 = s0
+            .pairs
+            .iter()
+            .map(|p| {
+                (e.dist(s0.map[p[0] as usize] as usize, p[1] as usize)
+                    + e.dist(s0.map[p[1] as usize] as usize, p[0] as usize))
+                    / 2.0
+            })
+            .sum::<f64>()
+            / s0.pairs.len().max(1) as f64
+            / e.diameter;
+        print!("\tviol {viol:.4}\t{:?}", s0.notes);
         if let Ok(Some(gt)) = ground_truth_for(&data, &path) {
             let sc = score_map(&mesh, &s0.map, &gt.pairs, &ScoreOptions::default(), par).unwrap();
             print!(
@@ -92,7 +126,34 @@ fn main() {
             print!("\texact mirror {:.4}", ok as f64 / c.mirror.len() as f64);
         }
         println!();
+        let tips = leg_tips(&data, &path);
+        let heat = (!tips.is_empty()).then(|| {
+            symflow::stages::geodesic::HeatGeodesics::new(&mesh, &Default::default(), par).unwrap()
+        });
+        let fields = heat.map(|h| h.distances(&tips)).unwrap_or_default();
+        let scale = mesh.area().sqrt();
         for s in &d.report.symmetries {
+            if !fields.is_empty() {
+                let names = ["FL", "BL", "BR", "FR"];
+                let moves: Vec<String> = tips
+                    .iter()
+                    .enumerate()
+                    .filter(|&(_, &a)| s.map[a as usize] >= 0)
+                    .map(|(i, &a)| {
+                        let t = s.map[a as usize] as usize;
+                        let (j, e) = (0..tips.len())
+                            .map(|j| (j, fields[j][t] / scale))
+                            .min_by(|x, y| x.1.total_cmp(&y.1))
+                            .unwrap();
+                        if e < 0.1 {
+                            format!("{}→{}", names[i], names[j])
+                        } else {
+                            format!("{}→?", names[i])
+                        }
+                    })
+                    .collect();
+                print!("   legs [{}]", moves.join(" "));
+            }
             println!(
                 "   {:?} {} pairs cov {:.2} dist {:.3} off {:.3}",
                 s.kind,

@@ -3,8 +3,8 @@
 //! visibly when absent, fails under `SYMFLOW_REQUIRE_DATA=1`.
 //!
 //! The issue's targets are asserted where met. Where they are not yet met (FAUST mean 0.020,
-//! every SCAPE and SHREC'07 shape ≥ 99% under 0.25), the test pins the level reached today so
-//! it cannot regress, and says so; the issue stays open for them.
+//! every SHREC'07 and TOSCA high-resolution shape ≥ 99% under 0.25), the test pins the level
+//! reached today so it cannot regress, and says so; the issue stays open for them.
 
 use std::path::{Path, PathBuf};
 
@@ -92,11 +92,11 @@ fn faust_5k_no_failed_shape_and_mean_error_pinned() {
     };
     let s = scores(&data, "faust_5k/meshes", |_| true);
     assert!(failures(&s).is_empty(), "failed shapes: {:?}", failures(&s));
-    // Target 0.020 not met yet (0.028 measured; the Python peer: 0.025 on the shapes it got right).
+    // Target 0.020 not met yet (0.027 measured; the Python peer: 0.025 on the shapes it got right).
     let m = mean_of(&s);
     assert!(
-        m <= 0.032,
-        "faust_5k mean error {m:.4} regressed above 0.032"
+        m <= 0.030,
+        "faust_5k mean error {m:.4} regressed above 0.030"
     );
 }
 
@@ -116,12 +116,12 @@ fn scape_every_pose_mapped_to_the_right_side() {
         return;
     };
     let s = scores(&data, "scape/meshes", |_| true);
-    // Target: all 8 poses ≥ 99% under 0.25. Pinned: at most one pose below, none below 0.9.
-    let f = failures(&s);
-    assert!(f.len() <= 1, "poses under 99%: {f:?}");
+    // Target: all 8 poses ≥ 99% under 0.25 (the Python peer failed 6 of 8).
+    assert_eq!(s.len(), 8);
     assert!(
-        s.iter().all(|(_, s)| s.fraction_under(0.25) >= 0.9),
-        "a pose failed outright: {f:?}"
+        failures(&s).is_empty(),
+        "poses under 99%: {:?}",
+        failures(&s)
     );
 }
 
@@ -140,7 +140,7 @@ fn shrec07_reflection_classes_mostly_mapped() {
     );
     // Target: every mesh. Pinned at the level reached.
     assert!(
-        s.len() - f.len() >= 13,
+        s.len() - f.len() >= 16,
         "only {} of {} meshes pass: {f:?}",
         s.len() - f.len(),
         s.len()
@@ -159,5 +159,6 @@ fn tosca_hires_landmarks_mapped_to_the_right_side() {
         s.len() - f.len(),
         s.len()
     );
-    assert!(f.len() <= 2, "meshes under 99%: {f:?}");
+    // Target: every mesh. Pinned: one below (cat4 today).
+    assert!(f.len() <= 1, "meshes under 99%: {f:?}");
 }

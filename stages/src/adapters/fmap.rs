@@ -25,10 +25,10 @@ impl Stage for FmapStage {
 
     fn new(opts: FmapOptions) -> Result<Self, ParamsError> {
         let z = &opts.zoomout;
-        if z.k_init == 0 || z.k_final < z.k_init || z.step == 0 {
+        if z.k_init.is_empty() || z.k_init.iter().any(|&k| k == 0 || k > z.k_final) || z.step == 0 {
             return Err(ParamsError::invalid(
                 "zoomout",
-                "needs 1 ≤ k_init ≤ k_final and step ≥ 1",
+                "needs a non-empty k_init list with 1 ≤ k_init ≤ k_final, and step ≥ 1",
             ));
         }
         if opts.partial.growth <= 1.0 || opts.partial.r0 <= 0.0 {

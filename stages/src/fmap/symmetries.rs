@@ -105,7 +105,7 @@ pub fn symmetry_maps(
         .iter()
         .map(|g| {
             if g.global {
-                let d = global_map(mesh, spec, &mass, &g.pairs, &opts.zoomout);
+                let d = global_map(mesh, spec, emb, &mass, &g.pairs, &opts.zoomout);
                 SymmetryMap {
                     kind: SymmetryKind::Global,
                     pairs: g.pairs.clone(),

@@ -10,6 +10,8 @@ use serde::{Deserialize, Serialize};
 
 use super::fit::{apply_rows, fit_rows};
 use super::nn::{descend, gather_rows, nearest_rows};
+use super::partial::{distortion, probes};
+use crate::bdm::Embedding;
 use crate::eigs::Spectrum;
 use crate::geodesic::EdgeGraph;
 use crate::mesh::Mesh;
@@ -18,8 +20,15 @@ use crate::mesh::Mesh;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ZoomOutOptions {
-    /// Size of the map fitted to the voted pairs.
-    pub k_init: usize,
+    /// Sizes of the map fitted to the voted pairs: each starts a ZoomOut on the samples, and
+    /// the run whose map best keeps the voted pairs (biharmonic distance from `T(x)` to `x′`)
+    /// and distances (distortion), both over the diameter, is refined on every vertex.
+    pub k_init: Vec<usize>,
+    /// Relative score gain a larger `k_init` needs to replace a smaller one.
+    pub switch_margin: f64,
+    /// Size at which the runs from the `k_init` starts are compared; only the chosen one
+    /// goes on to `k_final`.
+    pub select_at: usize,
     /// Final size (clamped to the spectrum).
     pub k_final: usize,
     /// Growth per iteration.
@@ -37,7 +46,9 @@ pub struct ZoomOutOptions {
 impl Default for ZoomOutOptions {
     fn default() -> Self {
         Self {
-            k_init: 8,
+            k_init: vec![8, 12, 16],
+            switch_margin: 0.25,
+            select_at: 60,
             k_final: 60,
             step: 2,
             mu: 1.0,
@@ -58,6 +69,89 @@ pub struct DenseMap {
     pub k: usize,
     /// What was done, for the record.
     pub notes: Vec<String>,
+}
+
+/// One ZoomOut run on the samples, with what the selection compares.
+struct Candidate {
+    /// `C` at `k_final`.
+    c: Vec<f64>,
+    /// The samples' images (indices into the samples).
+    t_s: Vec<u32>,
+    /// Mean biharmonic distance / diameter from `T(x)` to the voted partner `x′`.
+    violation: f64,
+    /// Isometric distortion of the sample map.
+    distortion: f64,
+}
+
+impl Candidate {
+    fn score(&self) -> f64 {
+        self.violation + self.distortion
+    }
+}
+
+/// The size-`k0` map fitted to the voted pairs, both orientations (a reflection is an
+/// involution).
+fn fit_pairs(spec: &Spectrum, pairs: &[[u32; 2]], k0: usize, mu: f64) -> Vec<f64> {
+    let (n, phi) = (spec.n_verts, &spec.evecs);
+    let src: Vec<u32> = pairs.iter().flat_map(|p| [p[0], p[1]]).collect();
+    let dst: Vec<u32> = pairs.iter().flat_map(|p| [p[1], p[0]]).collect();
+    let a = gather_rows(phi, n, k0, Some(&src));
+    let b = gather_rows(phi, n, k0, Some(&dst));
+    fit_rows(&a, &b, &vec![1.0; src.len()], &spec.evals[..k0], k0, mu)
+}
+
+/// ZoomOut on `samples` (which hold the pairs' vertices) from `c` of size `k0` up to `k_end`,
+/// and the selection criteria of its map.
+#[allow(clippy::too_many_arguments)]
+fn zoomout_on_samples(
+    spec: &Spectrum,
+    emb: &Embedding,
+    samples: &[u32],
+    pairs: &[[u32; 2]],
+    mut c: Vec<f64>,
+    k0: usize,
+    k_end: usize,
+    step: usize,
+) -> Candidate {
+    let (n, phi) = (spec.n_verts, &spec.evecs);
+    let kf = k_end;
+    let ones = vec![1.0; samples.len()];
+    let mut k = k0;
+    let mut xs = gather_rows(phi, n, k, Some(samples));
+    let mut t_s: Vec<u32>;
+    loop {
+        t_s = nearest_rows(&apply_rows(&xs, &c, k), &xs, k);
+        if k >= kf {
+            break;
+        }
+        let k2 = (k + step).min(kf);
+        // The samples' rows at the next size serve the fit now and the search next round.
+        xs = gather_rows(phi, n, k2, Some(samples));
+        let images: Vec<u32> = t_s.iter().map(|&i| samples[i as usize]).collect();
+        let b = gather_rows(phi, n, k2, Some(&images));
+        c = fit_rows(&xs, &b, &ones, &spec.evals[..k2], k2, 0.0);
+        k = k2;
+    }
+    let image = |v: u32| {
+        let i = samples
+            .binary_search(&v)
+            .expect("pair vertices are samples");
+        samples[t_s[i] as usize] as usize
+    };
+    let violation = pairs
+        .iter()
+        .map(|p| emb.dist(image(p[0]), p[1] as usize) + emb.dist(image(p[1]), p[0] as usize))
+        .sum::<f64>()
+        / (2 * pairs.len()).max(1) as f64
+        / emb.diameter.max(f64::MIN_POSITIVE);
+    let probe = probes(samples, 200);
+    let probe_img: Vec<u32> = probe.iter().map(|&v| image(v) as u32).collect();
+    Candidate {
+        c,
+        t_s,
+        violation,
+        distortion: distortion(emb, &probe, &probe_img),
+    }
 }
 
 /// Euclidean farthest-point samples of the vertex positions, from vertex 0.
@@ -90,6 +184,7 @@ pub fn euclidean_fps(mesh: &Mesh, count: usize) -> Vec<u32> {
 pub fn global_map(
     mesh: &Mesh,
     spec: &Spectrum,
+    emb: &Embedding,
     mass: &[f64],
     pairs: &[[u32; 2]],
     opts: &ZoomOutOptions,
@@ -97,48 +192,51 @@ pub fn global_map(
     let n = spec.n_verts;
     let phi = &spec.evecs;
     let kf = opts.k_final.clamp(1, spec.k);
-    let k0 = opts.k_init.clamp(1, kf);
     let step = opts.step.max(1);
     let mut notes = Vec::new();
-    // Both orientations: a reflection is an involution.
-    let src: Vec<u32> = pairs.iter().flat_map(|p| [p[0], p[1]]).collect();
-    let dst: Vec<u32> = pairs.iter().flat_map(|p| [p[1], p[0]]).collect();
-    let a = gather_rows(phi, n, k0, Some(&src));
-    let b = gather_rows(phi, n, k0, Some(&dst));
-    let mut c = fit_rows(
-        &a,
-        &b,
-        &vec![1.0; src.len()],
-        &spec.evals[..k0],
-        k0,
-        opts.mu,
-    );
-    let samples: Vec<u32> = if n <= opts.samples {
+    // The iterations' samples, with the voted pairs' vertices so the selection below can
+    // check them.
+    let mut samples: Vec<u32> = if n <= opts.samples {
         (0..n as u32).collect()
     } else {
         euclidean_fps(mesh, opts.samples)
     };
-    let ones = vec![1.0; samples.len()];
-    let mut k = k0;
-    let mut xs = gather_rows(phi, n, k, Some(&samples));
-    let mut t_s: Vec<u32>;
-    loop {
-        t_s = nearest_rows(&apply_rows(&xs, &c, k), &xs, k);
-        if k >= kf {
-            break;
+    samples.extend(pairs.iter().flatten());
+    samples.sort_unstable();
+    samples.dedup();
+    let mut starts: Vec<usize> = opts.k_init.iter().map(|&k| k.clamp(1, kf)).collect();
+    starts.sort_unstable();
+    starts.dedup();
+    if starts.is_empty() {
+        starts.push(kf.min(8));
+    }
+    let k_sel = opts.select_at.clamp(1, kf);
+    let runs: Vec<Candidate> = starts
+        .iter()
+        .map(|&k0| {
+            let c0 = fit_pairs(spec, pairs, k0, opts.mu);
+            zoomout_on_samples(spec, emb, &samples, pairs, c0, k0, k_sel.max(k0), step)
+        })
+        .collect();
+    // The smallest start is preferred (low-frequency fits are the most robust on humans); a
+    // larger one replaces it only when its score is lower by more than `switch_margin`.
+    let mut best = 0;
+    for (i, r) in runs.iter().enumerate().skip(1) {
+        if r.score() < (1.0 - opts.switch_margin) * runs[best].score() {
+            best = i;
         }
-        let k2 = (k + step).min(kf);
-        // The samples' rows at the next size serve the fit now and the search next round.
-        xs = gather_rows(phi, n, k2, Some(&samples));
-        let images: Vec<u32> = t_s.iter().map(|&i| samples[i as usize]).collect();
-        let b = gather_rows(phi, n, k2, Some(&images));
-        c = fit_rows(&xs, &b, &ones, &spec.evals[..k2], k2, 0.0);
-        k = k2;
     }
     notes.push(format!(
-        "zoomout {k0}→{kf} step {step} on {} samples",
-        samples.len()
+        "zoomout k_init {:?} → {k_sel} (selection) → {kf}, step {step}, on {} samples; pair violation + distortion {:?}; chose k_init {}",
+        starts,
+        samples.len(),
+        runs.iter().map(|r| (r.score() * 1e4).round() / 1e4).collect::<Vec<_>>(),
+        starts[best]
     ));
+    let chosen = runs.into_iter().nth(best).expect("one candidate at least");
+    let k_chosen = k_sel.max(starts[best]);
+    let Candidate { mut c, t_s, .. } =
+        zoomout_on_samples(spec, emb, &samples, pairs, chosen.c, k_chosen, kf, step);
     let x_all = gather_rows(phi, n, kf, None);
     // C of a dense map, reusing the rows of Φ already gathered (the fit of `fit_map`).
     let fit_all = |map: &[u32]| {
