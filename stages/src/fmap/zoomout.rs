@@ -1,4 +1,5 @@
-//! The dense map of a global symmetry: a small functional map fitted to the voted pairs, then
+//! The dense map of a global symmetry: small functional maps fitted to the voted pairs (one
+//! per size in `k_init`; the run that keeps the voted pairs and distances best is chosen), then
 //! ZoomOut (Melzi, Ren, Rodolà, Sharma, Wonka & Ovsjanikov 2019, Algorithm 1): alternate
 //! `T ← NN(Φ_k C, Φ_k)` and `C ← argmin ‖Φ_{k+s} C − Φ_{k+s}[T]‖` while `k` grows. The
 //! iterations run on Euclidean farthest-point samples (the paper's fast variant, §4.3); the
