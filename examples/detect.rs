@@ -2,7 +2,7 @@
 //! symmetry 0 against the shared ground truth, with each stage's time.
 //! `cargo run --release --example detect -- ../shared/data MESH...`
 //! Overrides for experiments (environment): NS (n_sample), KI, KF, MU, STEP, FI (ZoomOut),
-//! ZS (ZoomOut samples), LR (vote link radius), MAXS (max symmetries), GONLY (global symmetry only).
+//! SA (selection size), ZS (ZoomOut samples), LR (vote link radius), MAXS (max symmetries), GONLY (global symmetry only).
 
 use std::path::PathBuf;
 
@@ -30,6 +30,9 @@ fn options() -> DetectOptions {
     }
     if let Some(x) = env("STEP") {
         z.step = x as usize;
+    }
+    if let Some(x) = env("SA") {
+        z.select_at = x as usize;
     }
     if let Some(x) = env("ZS") {
         z.samples = x as usize;

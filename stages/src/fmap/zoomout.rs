@@ -49,7 +49,7 @@ impl Default for ZoomOutOptions {
         Self {
             k_init: vec![8, 12, 16],
             switch_margin: 0.25,
-            select_at: 60,
+            select_at: 36,
             k_final: 60,
             step: 2,
             mu: 1.0,
