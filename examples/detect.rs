@@ -7,7 +7,7 @@
 use std::path::PathBuf;
 
 use faer::Par;
-use symflow::eval::{ground_truth_for, score_map, ScoreOptions};
+use symflow::eval::{ground_truth_beside, score_map, ScoreOptions};
 use symflow::stages::detect::{detect_symmetries, DetectOptions};
 use symflow::stages::mesh::{clean, read_mesh, CleanOptions, ReadOptions};
 use symflow::stages::shapes;
@@ -113,7 +113,7 @@ fn main() {
             / s0.pairs.len().max(1) as f64
             / e.diameter;
         print!("\tviol {viol:.4}\t{:?}", s0.notes);
-        if let Ok(Some(gt)) = ground_truth_for(&data, &path) {
+        if let Ok(Some(gt)) = ground_truth_beside(&path) {
             let sc = score_map(&mesh, &s0.map, &gt.pairs, &ScoreOptions::default(), par).unwrap();
             print!(
                 "\tmean {:.4} med {:.4} <0.25 {:.3}",

@@ -1,7 +1,7 @@
 //! The `symflow` command-line tool.
 
 use clap::{Parser, Subcommand};
-use symflow::commands::{bench_eigs, bench_engine, cache, eigs, export, run};
+use symflow::commands::{bench_eigs, bench_engine, bench_paper, cache, eigs, eval, export, run};
 use symflow::exit;
 
 const AFTER_HELP: &str = "\
@@ -18,6 +18,7 @@ Examples:
   symflow run default builtin:creature --out out
   symflow run pipelines/symmetry.ron ../shared/data/tosca_5k/meshes --out runs/tosca --jobs 2
   symflow plan default mesh.off --set spec.k=50
+  symflow eval out --format table
   symflow eigs builtin:creature -k 50
   symflow eigs shape.off -k 100 --vectors phi.npy
   symflow bench eigs mesh1.off mesh2.off --k 50 100 200 --threads 1";
@@ -78,6 +79,9 @@ enum Command {
     },
     /// The smallest eigenpairs of a mesh's Laplace–Beltrami operator (eigenvalues on stdout).
     Eigs(eigs::EigsArgs),
+    /// Scores a run's symmetry maps against ground truth: per mesh and per dataset, the
+    /// cumulative error curve, rotation orbits; table, JSON or CSV, and plots.
+    Eval(eval::EvalArgs),
     /// Benchmarks (release builds): `symflow bench eigs MESH...`.
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -93,6 +97,9 @@ enum BenchCommand {
     /// Engine overhead (items/s on tiny items), a cached rerun against the cold run, and
     /// `--jobs 2` against `--jobs 1`.
     Engine(bench_engine::BenchEngineArgs),
+    /// The paper's experiments (Table I, Figs. 3, 6, 7) on the shared benchmark meshes:
+    /// tables on stdout, CSV and plots in --out.
+    Paper(bench_paper::BenchPaperArgs),
 }
 
 fn main() {
@@ -164,8 +171,14 @@ fn main() {
         Command::Dag { pipeline, format } => run::load_plan(pipeline, &[], 1)
             .map(|p| print!("{}", run::dag(&p, format == "mermaid"))),
         Command::Eigs(args) => eigs::run(args, par),
+        Command::Eval(args) => match eval::run(args, par) {
+            Ok(true) => Ok(()),
+            Ok(false) => std::process::exit(exit::FAILURE),
+            Err(e) => Err(e),
+        },
         Command::Bench(BenchCommand::Eigs(args)) => bench_eigs::run(args, par, threads),
         Command::Bench(BenchCommand::Engine(args)) => bench_engine::run(args),
+        Command::Bench(BenchCommand::Paper(args)) => bench_paper::run(args, par),
         Command::Shapes => {
             for (name, what) in symflow::stages::shapes::BUILTIN_NAMES {
                 println!("builtin:{name:<20} {what}");

@@ -2,8 +2,10 @@
 
 pub mod bench_eigs;
 pub mod bench_engine;
+pub mod bench_paper;
 pub mod cache;
 pub mod eigs;
+pub mod eval;
 pub mod export;
 pub mod outputs;
 pub mod run;

@@ -18,8 +18,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     std::fs::rename(&tmp, path)
 }
 
-/// The `symmetries.json` document of `report` for mesh `mesh` (the item name).
-pub fn symmetries_json(mesh: &str, report: &SymmetryReport) -> serde_json::Value {
+/// The `symmetries.json` document of `report` for mesh `mesh` (the item name) read from
+/// `source` (a path or `builtin:NAME`). Vertex numbers (pairs, maps) are the source file's.
+pub fn symmetries_json(mesh: &str, source: &str, report: &SymmetryReport) -> serde_json::Value {
     let syms: Vec<serde_json::Value> = report
         .symmetries
         .iter()
@@ -33,7 +34,7 @@ pub fn symmetries_json(mesh: &str, report: &SymmetryReport) -> serde_json::Value
                 "offdiag_score": s.offdiag_score,
                 "cluster": s.cluster,
                 "k": s.k,
-                "pairs": s.pairs,
+                "pairs": s.pairs.iter().map(|p| p.map(|v| report.source_index(v))).collect::<Vec<_>>(),
                 "map_file": format!("symmetry-{}.map", s.id),
                 "fmap_file": format!("fmap-{}.txt", s.id),
                 "notes": s.notes,
@@ -43,20 +44,28 @@ pub fn symmetries_json(mesh: &str, report: &SymmetryReport) -> serde_json::Value
     serde_json::json!({
         "schema": SYMMETRIES_SCHEMA,
         "mesh": mesh,
-        "n_vertices": report.n_vertices,
+        "source": source,
+        "n_vertices": report.source_vertices,
+        "n_vertices_processed": report.n_vertices,
         "diameter": report.diameter,
         "symmetries": syms,
     })
 }
 
-/// Writes the report files of one item into `dir`.
-pub fn write_report(dir: &Path, mesh: &str, report: &SymmetryReport) -> std::io::Result<()> {
-    let json =
-        serde_json::to_vec_pretty(&symmetries_json(mesh, report)).map_err(std::io::Error::other)?;
+/// Writes the report files of one item into `dir`; maps are written in the source file's
+/// vertex numbering (−1 for vertices cleaning dropped).
+pub fn write_report(
+    dir: &Path,
+    mesh: &str,
+    source: &str,
+    report: &SymmetryReport,
+) -> std::io::Result<()> {
+    let json = serde_json::to_vec_pretty(&symmetries_json(mesh, source, report))
+        .map_err(std::io::Error::other)?;
     write_atomic(&dir.join("symmetries.json"), &json)?;
     for s in &report.symmetries {
         let mut map = Vec::with_capacity(s.map.len() * 6);
-        for t in &s.map {
+        for t in &report.map_in_source(&s.map) {
             writeln!(map, "{t}")?;
         }
         write_atomic(&dir.join(format!("symmetry-{}.map", s.id)), &map)?;
@@ -83,6 +92,7 @@ pub fn fmap_text(c: &[f64], k: usize) -> String {
 pub fn write_artifact(
     dir: &Path,
     item: &str,
+    source: &str,
     id: &str,
     port: &str,
     artifact: &Artifact,
@@ -135,6 +145,6 @@ pub fn write_artifact(
                 serde_json::json!({"n_verts": s.n_verts, "symmetries": s.maps.iter().map(|m| serde_json::json!({"kind": format!("{:?}", m.kind), "support": m.support, "k": m.k, "pairs": m.pairs, "notes": m.notes})).collect::<Vec<_>>()}),
             )?,
         ),
-        Artifact::Report(r) => write_report(dir, item, r),
+        Artifact::Report(r) => write_report(dir, item, source, r),
     }
 }

@@ -106,7 +106,7 @@ fn status_word(s: &Status) -> &'static str {
 /// Writes the outputs of an item's sink nodes into `dir`.
 fn write_item_outputs(
     dir: &Path,
-    item: &str,
+    item: &Item,
     plan: &Plan,
     outputs: &[Option<Arc<Record>>],
 ) -> std::io::Result<()> {
@@ -115,7 +115,14 @@ fn write_item_outputs(
         let Some(record) = &outputs[i] else { continue };
         let id = &plan.nodes[i].id;
         for (port, artifact) in plan.nodes[i].stage.outputs().iter().zip(&record.outputs) {
-            super::outputs::write_artifact(dir, item, id, port.name, artifact)?;
+            super::outputs::write_artifact(
+                dir,
+                &item.name,
+                &item.location(),
+                id,
+                port.name,
+                artifact,
+            )?;
         }
     }
     Ok(())
@@ -155,7 +162,7 @@ fn manifest(
                     (n.id.clone(), v)
                 })
                 .collect();
-            serde_json::json!({"item": item.name, "source_digest": item.digest, "nodes": nodes})
+            serde_json::json!({"item": item.name, "source": item.location(), "source_digest": item.digest, "nodes": nodes})
         })
         .collect();
     serde_json::json!({
@@ -289,7 +296,7 @@ pub fn run(
             {
                 if let Err(e) = write_item_outputs(
                     &args.out.join(&items[item].name),
-                    &items[item].name,
+                    &items[item],
                     &plan,
                     &outputs,
                 ) {

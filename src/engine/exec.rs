@@ -27,6 +27,18 @@ pub struct Item {
     pub digest: String,
 }
 
+impl Item {
+    /// Where the item comes from, as recorded in the outputs: the file's absolute path (as
+    /// given when it cannot be resolved), or `builtin:NAME`.
+    pub fn location(&self) -> String {
+        match &self.source {
+            ItemSource::File { path, .. } => std::fs::canonicalize(path)
+                .map_or_else(|_| path.clone(), |p| p.display().to_string()),
+            ItemSource::Builtin(name) => name.clone(),
+        }
+    }
+}
+
 /// How one node fared on one item.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Status {

@@ -1,8 +1,22 @@
-//! Scoring symmetry maps against ground truth: the benchmarks' ground-truth formats, and the
-//! geodesic error protocol of Kim, Lipman & Funkhouser 2011.
+//! Scoring symmetry maps against ground truth: the benchmarks' ground-truth formats, the
+//! geodesic error protocol of Kim, Lipman & Funkhouser 2011, run-folder evaluation with
+//! per-dataset summaries, and plots.
 
+mod plot;
+mod repeat;
+mod run_dir;
 mod score;
+mod summary;
 mod truth;
 
-pub use score::{score_map, Score, ScoreOptions};
-pub use truth::{ground_truth_for, GroundTruth, TruthError};
+pub use plot::{line_plot, Line, PlotError, PlotSpec};
+pub use repeat::{best_overlaps, overlap, repeatability_curve};
+pub use run_dir::{
+    dataset_of, evaluate_item, run_items, EvalError, ItemEval, OrbitEval, SymScore, TruthSource,
+};
+pub use score::{score_map, Score, ScoreError, ScoreOptions, Scorer};
+pub use summary::{summarize, DatasetSummary};
+pub use truth::{
+    detect_base, full_map_truth, ground_truth_beside, ground_truth_in, GroundTruth, TruthError,
+    TruthFormat,
+};

@@ -1,6 +1,7 @@
 //! The error of a map on ground-truth pairs `(a, b)`: the geodesic distance on the mesh from
-//! `map(a)` to `b`, divided by `√area` (Kim et al. 2011; the ZoomOut paper's self-symmetry
-//! table). Geodesics by the heat method, one field per distinct `b`.
+//! `map(a)` to `b`, divided by `√area` (Kim, Lipman & Funkhouser 2011; the ZoomOut paper's
+//! self-symmetry table). Geodesics by the heat method (Crane et al. 2013), one field per
+//! distinct target, computed once per mesh so that every symmetry of it is scored cheaply.
 
 use faer::Par;
 use serde::Serialize;
@@ -11,17 +12,22 @@ use symflow_stages::mesh::Mesh;
 #[derive(Clone, Debug)]
 pub struct ScoreOptions {
     /// At most this many pairs, evenly spaced through the list (each distinct target costs one
-    /// heat-method field).
+    /// heat-method field of `n_verts` doubles).
     pub max_pairs: usize,
-    /// Thresholds reported as fractions of pairs under them.
+    /// Thresholds of the cumulative curve: the fraction of pairs with error ≤ each.
     pub thresholds: Vec<f64>,
+    /// A rotation-orbit landmark counts as sent to another member of its orbit when its image
+    /// is nearest to that member and within this error (geodesic over √area).
+    pub orbit_tolerance: f64,
 }
 
 impl Default for ScoreOptions {
+    /// The cumulative curve on 0, 0.01, …, 0.25; at most 1000 pairs; orbit tolerance 0.25.
     fn default() -> Self {
         Self {
             max_pairs: 1000,
-            thresholds: vec![0.05, 0.1, 0.25],
+            thresholds: (0..=25).map(|i| f64::from(i) / 100.0).collect(),
+            orbit_tolerance: 0.25,
         }
     }
 }
@@ -31,11 +37,13 @@ impl Default for ScoreOptions {
 pub struct Score {
     /// Pairs scored.
     pub pairs: usize,
-    /// Mean normalized geodesic error.
+    /// Mean normalized geodesic error (∞ when some pair's source is unmapped).
     pub mean: f64,
-    /// Median.
+    /// Mean over the pairs whose source is mapped (the region of a partial symmetry).
+    pub mean_mapped: f64,
+    /// Median (unmapped pairs count as ∞).
     pub median: f64,
-    /// `(threshold, fraction of pairs with error ≤ threshold)`.
+    /// `(threshold, fraction of pairs with error ≤ threshold)`: the cumulative curve.
     pub under: Vec<(f64, f64)>,
     /// Pairs whose source the map leaves undefined (−1), counted as error ∞.
     pub unmapped: usize,
@@ -51,61 +59,167 @@ impl Score {
     }
 }
 
-/// Scores `map` (`(n_verts,)`, −1 = undefined) on `pairs`.
+/// The scorer could not be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum ScoreError {
+    /// The heat method failed on this mesh.
+    #[error("heat-method geodesics: {0}")]
+    Heat(String),
+    /// A ground-truth vertex is not a vertex of the mesh.
+    #[error("ground-truth vertex {vertex} out of range: the mesh has {n_verts} vertices")]
+    OutOfRange {
+        /// The vertex.
+        vertex: u32,
+        /// Vertices of the mesh.
+        n_verts: usize,
+    },
+}
+
+/// Geodesic fields to the ground truth's targets on one mesh.
+pub struct Scorer {
+    pairs: Vec<(u32, u32)>,
+    orbits: Vec<Vec<u32>>,
+    /// Sorted distinct targets; `fields[i]` is the distance to `targets[i]`, `(n_verts,)`.
+    targets: Vec<u32>,
+    fields: Vec<Vec<f64>>,
+    scale: f64,
+    opts: ScoreOptions,
+}
+
+impl Scorer {
+    /// Prepares scoring on `mesh` for `pairs` (at most `opts.max_pairs`, evenly spaced) and the
+    /// rotation `orbits` (vertex ids).
+    ///
+    /// # Errors
+    /// A vertex out of range, or the heat method failed.
+    pub fn new(
+        mesh: &Mesh,
+        pairs: &[(u32, u32)],
+        orbits: &[Vec<u32>],
+        opts: &ScoreOptions,
+        par: Par,
+    ) -> Result<Self, ScoreError> {
+        let chosen: Vec<(u32, u32)> = if pairs.len() <= opts.max_pairs {
+            pairs.to_vec()
+        } else {
+            (0..opts.max_pairs)
+                .map(|i| pairs[i * pairs.len() / opts.max_pairs])
+                .collect()
+        };
+        let n = mesh.n_verts();
+        let mut targets: Vec<u32> = chosen.iter().map(|p| p.1).collect();
+        targets.extend(orbits.iter().flatten());
+        let all = chosen.iter().map(|p| p.0).chain(targets.iter().copied());
+        if let Some(vertex) = all.clone().find(|&v| v as usize >= n) {
+            return Err(ScoreError::OutOfRange { vertex, n_verts: n });
+        }
+        targets.sort_unstable();
+        targets.dedup();
+        let heat = HeatGeodesics::new(mesh, &HeatOptions::default(), par)
+            .map_err(|e| ScoreError::Heat(e.to_string()))?;
+        let fields = heat.distances(&targets);
+        Ok(Self {
+            pairs: chosen,
+            orbits: orbits.to_vec(),
+            targets,
+            fields,
+            scale: mesh.area().sqrt(),
+            opts: opts.clone(),
+        })
+    }
+
+    fn field(&self, b: u32) -> &[f64] {
+        &self.fields[self
+            .targets
+            .binary_search(&b)
+            .expect("every target has a field")]
+    }
+
+    /// Normalized error of each scored pair under `map` (`(n_verts,)`, −1 = undefined; ∞ for
+    /// an unmapped source), in the order of the pairs.
+    pub fn errors(&self, map: &[i32]) -> Vec<f64> {
+        self.pairs
+            .iter()
+            .map(|&(a, b)| match map.get(a as usize).copied().unwrap_or(-1) {
+                t if t < 0 => f64::INFINITY,
+                t => {
+                    self.field(b)
+                        .get(t as usize)
+                        .copied()
+                        .unwrap_or(f64::INFINITY)
+                        / self.scale
+                }
+            })
+            .collect()
+    }
+
+    /// Scores `map` (`(n_verts,)`, −1 = undefined).
+    pub fn score(&self, map: &[i32]) -> Score {
+        let mut errs = self.errors(map);
+        errs.sort_by(f64::total_cmp);
+        let finite: Vec<f64> = errs.iter().copied().filter(|e| e.is_finite()).collect();
+        let unmapped = errs.len() - finite.len();
+        let n = errs.len().max(1) as f64;
+        let sum: f64 = finite.iter().sum();
+        Score {
+            pairs: errs.len(),
+            mean: if unmapped > 0 { f64::INFINITY } else { sum / n },
+            mean_mapped: if finite.is_empty() {
+                f64::NAN
+            } else {
+                sum / finite.len() as f64
+            },
+            median: errs.get(errs.len() / 2).copied().unwrap_or(f64::NAN),
+            under: self
+                .opts
+                .thresholds
+                .iter()
+                .map(|&t| (t, errs.iter().filter(|&&e| e <= t).count() as f64 / n))
+                .collect(),
+            unmapped,
+        }
+    }
+
+    /// For every landmark of every rotation orbit (in order, flattened): the other member
+    /// of its orbit that `map` sends it to (its image nearest to that member, within
+    /// `orbit_tolerance`), or `None` (unmapped, sent to itself, or off the orbit).
+    pub fn orbit_images(&self, map: &[i32]) -> Vec<Option<u32>> {
+        let mut out = Vec::new();
+        for orbit in &self.orbits {
+            for &a in orbit {
+                let t = map.get(a as usize).copied().unwrap_or(-1);
+                if t < 0 {
+                    out.push(None);
+                    continue;
+                }
+                let (best, d) = orbit
+                    .iter()
+                    .map(|&b| (b, self.field(b)[t as usize] / self.scale))
+                    .min_by(|x, y| x.1.total_cmp(&y.1))
+                    .expect("orbits are not empty");
+                out.push((best != a && d <= self.opts.orbit_tolerance).then_some(best));
+            }
+        }
+        out
+    }
+
+    /// Landmarks in rotation orbits.
+    pub fn orbit_landmarks(&self) -> usize {
+        self.orbits.iter().map(Vec::len).sum()
+    }
+}
+
+/// Scores one `map` (`(n_verts,)`, −1 = undefined) on `pairs`: [`Scorer::new`] then
+/// [`Scorer::score`].
 ///
 /// # Errors
-/// The heat-method set-up failed on this mesh.
+/// As [`Scorer::new`].
 pub fn score_map(
     mesh: &Mesh,
     map: &[i32],
     pairs: &[(u32, u32)],
     opts: &ScoreOptions,
     par: Par,
-) -> Result<Score, String> {
-    let chosen: Vec<(u32, u32)> = if pairs.len() <= opts.max_pairs {
-        pairs.to_vec()
-    } else {
-        (0..opts.max_pairs)
-            .map(|i| pairs[i * pairs.len() / opts.max_pairs])
-            .collect()
-    };
-    let heat = HeatGeodesics::new(mesh, &HeatOptions::default(), par).map_err(|e| e.to_string())?;
-    let mut targets: Vec<u32> = chosen.iter().map(|p| p.1).collect();
-    targets.sort_unstable();
-    targets.dedup();
-    let fields = heat.distances(&targets);
-    let scale = mesh.area().sqrt();
-    let mut unmapped = 0;
-    let mut errs: Vec<f64> = chosen
-        .iter()
-        .map(|&(a, b)| {
-            let t = map.get(a as usize).copied().unwrap_or(-1);
-            if t < 0 {
-                unmapped += 1;
-                return f64::INFINITY;
-            }
-            let f = &fields[targets
-                .binary_search(&b)
-                .expect("every pair's target has a field")];
-            f[t as usize] / scale
-        })
-        .collect();
-    errs.sort_by(f64::total_cmp);
-    let finite: Vec<f64> = errs.iter().copied().filter(|e| e.is_finite()).collect();
-    let n = errs.len().max(1) as f64;
-    Ok(Score {
-        pairs: errs.len(),
-        mean: if unmapped > 0 {
-            f64::INFINITY
-        } else {
-            finite.iter().sum::<f64>() / n
-        },
-        median: errs.get(errs.len() / 2).copied().unwrap_or(f64::NAN),
-        under: opts
-            .thresholds
-            .iter()
-            .map(|&t| (t, errs.iter().filter(|&&e| e <= t).count() as f64 / n))
-            .collect(),
-        unmapped,
-    })
+) -> Result<Score, ScoreError> {
+    Ok(Scorer::new(mesh, pairs, &[], opts, par)?.score(map))
 }

@@ -8,7 +8,7 @@
 
 use std::path::{Path, PathBuf};
 
-use symflow::eval::{ground_truth_for, score_map, Score, ScoreOptions};
+use symflow::eval::{ground_truth_beside, score_map, Score, ScoreOptions};
 use symflow::stages::mesh::{clean, read_mesh, CleanOptions, ReadOptions};
 
 use crate::detection::detect;
@@ -25,7 +25,7 @@ fn scores(data: &Path, folder: &str, filter: impl Fn(&Path) -> bool) -> Vec<(Str
     files.sort();
     let mut out = Vec::new();
     for f in files {
-        let Some(gt) = ground_truth_for(data, &f).unwrap() else {
+        let Some(gt) = ground_truth_beside(&f).unwrap() else {
             continue;
         };
         if gt.pairs.is_empty() {

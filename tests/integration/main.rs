@@ -4,6 +4,7 @@ mod accuracy;
 mod cli;
 mod detection;
 mod engine;
+mod eval;
 mod loaders;
 mod operators;
 mod shared_data;

@@ -12,7 +12,7 @@ pub struct CharacterizeStage {
 
 impl Stage for CharacterizeStage {
     const KIND: &'static str = "characterize";
-    const VERSION: u32 = 1;
+    const VERSION: u32 = 2;
     const DOC: &'static str =
         "off-diagonality ⟨W,|C|⟩/Σ|C| per symmetry, 1-D symmetry space clusters, distortion, coverage";
     const INPUTS: &'static [Port] = &[
@@ -40,7 +40,8 @@ impl Stage for CharacterizeStage {
         let mesh = input!(inputs, 0, Mesh, "mesh");
         let emb = input!(inputs, 1, Embedding, "embedding");
         let syms = input!(inputs, 2, Symmetries, "symmetries");
-        let r = characterize(&mesh.mesh, emb, syms, &self.opts);
+        let mut r = characterize(&mesh.mesh, emb, syms, &self.opts);
+        r.set_source_numbering(mesh.report.source_vertices, &mesh.report.kept_vertices);
         Ok(vec![Artifact::Report(r)])
     }
 }

@@ -60,8 +60,13 @@ pub struct CharacterizedSymmetry {
 /// Everything found on one mesh.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SymmetryReport {
-    /// Vertices of the mesh.
+    /// Vertices of the mesh the stages saw (after cleaning).
     pub n_vertices: usize,
+    /// Vertices of the source file, before cleaning.
+    pub source_vertices: usize,
+    /// `kept_vertices[v]` is the source index of vertex `v` (`(n_vertices,)`); empty when
+    /// cleaning kept every vertex in order, so that the two numberings agree.
+    pub kept_vertices: Vec<u32>,
     /// Biharmonic diameter used to normalize distortion.
     pub diameter: f64,
     /// Symmetries: globals first, then partials, each by decreasing support.
@@ -114,7 +119,40 @@ pub fn characterize(
     }
     SymmetryReport {
         n_vertices: mesh.n_verts(),
+        source_vertices: mesh.n_verts(),
+        kept_vertices: Vec::new(),
         diameter: emb.diameter,
         symmetries: out,
+    }
+}
+
+impl SymmetryReport {
+    /// Records the cleaning's renumbering (`kept[v]` = source index of vertex `v`) so that
+    /// maps and pairs can be given in the source file's numbering.
+    pub fn set_source_numbering(&mut self, source_vertices: usize, kept: &[u32]) {
+        let identity = source_vertices == self.n_vertices
+            && kept.iter().enumerate().all(|(i, &k)| k as usize == i);
+        self.source_vertices = source_vertices;
+        self.kept_vertices = if identity { Vec::new() } else { kept.to_vec() };
+    }
+
+    /// Source index of processed vertex `v`.
+    pub fn source_index(&self, v: u32) -> u32 {
+        self.kept_vertices.get(v as usize).copied().unwrap_or(v)
+    }
+
+    /// `map` (`(n_vertices,)`, −1 = undefined) in the source numbering: `(source_vertices,)`,
+    /// −1 for source vertices cleaning dropped.
+    pub fn map_in_source(&self, map: &[i32]) -> Vec<i32> {
+        if self.kept_vertices.is_empty() {
+            return map.to_vec();
+        }
+        let mut out = vec![-1; self.source_vertices];
+        for (v, &t) in map.iter().enumerate() {
+            if t >= 0 {
+                out[self.source_index(v as u32) as usize] = self.source_index(t as u32) as i32;
+            }
+        }
+        out
     }
 }

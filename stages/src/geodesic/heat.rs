@@ -6,11 +6,20 @@
 //!
 //! Both factorizations are computed once and serve any number of sources, 8 per block solve.
 //! Distances are in the mesh's own units. Neumann boundary conditions (the paper's `u_N`).
+//!
+//! Far field. `u` decays by about `e` per edge length, and where the cotangent weights are
+//! not all positive (obtuse triangles) the solve leaves noise of ~1e-16 · max u, so far from
+//! the source `∇u` has a meaningless direction (seen: distance 0 between the tips of a
+//! star's arms). On faces where `u < far_field · max u` at all three corners, `X` is taken
+//! instead from the gradient of the Dijkstra edge distance, a consistent outward direction;
+//! the Poisson step then integrates one field everywhere. Near the source (where `u` is
+//! reliable) the method is the paper's.
 
 use faer::{Mat, Par};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::dijkstra::{dijkstra, EdgeGraph};
 use crate::eigs::{EigsError, ShiftInvert};
 use crate::laplacian::{cotan_laplacian, LaplacianError, LaplacianOptions, MassKind};
 use crate::mesh::{cross, dot, norm, sub, Mesh};
@@ -21,11 +30,17 @@ use crate::mesh::{cross, dot, norm, sub, Mesh};
 pub struct HeatOptions {
     /// `t = t_factor · h²` (the paper recommends 1).
     pub t_factor: f64,
+    /// Faces whose heat is below `far_field · max u` at every corner take their direction
+    /// from the Dijkstra distance (see the module doc); 0 turns this off.
+    pub far_field: f64,
 }
 
 impl Default for HeatOptions {
     fn default() -> Self {
-        Self { t_factor: 1.0 }
+        Self {
+            t_factor: 1.0,
+            far_field: 1e-13,
+        }
     }
 }
 
@@ -56,6 +71,8 @@ pub struct HeatGeodesics {
     faces: Vec<FaceGeom>,
     mass: Vec<f64>,
     heat: ShiftInvert,
+    graph: EdgeGraph,
+    far_field: f64,
     poisson: ShiftInvert,
     t: f64,
 }
@@ -122,6 +139,8 @@ impl HeatGeodesics {
             heat,
             poisson,
             t,
+            graph: EdgeGraph::new(mesh),
+            far_field: opts.far_field,
         })
     }
 
@@ -151,11 +170,24 @@ impl HeatGeodesics {
             .into_par_iter()
             .map(|j| {
                 let uj: Vec<f64> = (0..n).map(|i| u[(i, j)]).collect();
+                let tau = self.far_field * uj.iter().fold(0.0_f64, |a, &b| a.max(b));
+                // −(Dijkstra distance): its gradient points to the source, like ∇u.
+                let mut far: Option<Vec<f64>> = None;
                 let mut div = vec![0.0; n];
                 for f in &self.faces {
+                    let vals = if f.verts.iter().all(|&v| uj[v as usize] < tau) {
+                        far.get_or_insert_with(|| {
+                            dijkstra(&self.graph, &[sources[j]])
+                                .into_iter()
+                                .map(|d| -d)
+                                .collect()
+                        })
+                    } else {
+                        &uj
+                    };
                     let mut g = [0.0; 3];
                     for i in 0..3 {
-                        let ui = uj[f.verts[i] as usize];
+                        let ui = vals[f.verts[i] as usize];
                         for d in 0..3 {
                             g[d] += ui * f.grad_basis[i][d];
                         }

@@ -4,6 +4,7 @@ mod check;
 mod error;
 mod obj;
 mod off;
+pub mod perturb;
 mod ply;
 mod read;
 mod text;
