@@ -1,7 +1,9 @@
 //! The `symflow` command-line tool.
 
 use clap::{Parser, Subcommand};
-use symflow::commands::{bench_eigs, bench_engine, bench_paper, cache, eigs, eval, export, run};
+use symflow::commands::{
+    bench_compare, bench_eigs, bench_engine, bench_paper, cache, eigs, eval, export, run,
+};
 use symflow::exit;
 
 const AFTER_HELP: &str = "\
@@ -100,6 +102,9 @@ enum BenchCommand {
     /// The paper's experiments (Table I, Figs. 3, 6, 7) on the shared benchmark meshes:
     /// tables on stdout, CSV and plots in --out.
     Paper(bench_paper::BenchPaperArgs),
+    /// symflow's symmetry 0 beside the Python peer (GIS + ZoomOut) on the same meshes:
+    /// time and error against ground truth.
+    Compare(bench_compare::BenchCompareArgs),
 }
 
 fn main() {
@@ -179,6 +184,7 @@ fn main() {
         Command::Bench(BenchCommand::Eigs(args)) => bench_eigs::run(args, par, threads),
         Command::Bench(BenchCommand::Engine(args)) => bench_engine::run(args),
         Command::Bench(BenchCommand::Paper(args)) => bench_paper::run(args, par),
+        Command::Bench(BenchCommand::Compare(args)) => bench_compare::run(args, par, threads),
         Command::Shapes => {
             for (name, what) in symflow::stages::shapes::BUILTIN_NAMES {
                 println!("builtin:{name:<20} {what}");

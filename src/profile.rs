@@ -23,6 +23,9 @@ pub struct Profile {
     pub cache_dir: Option<PathBuf>,
     /// Largest mesh file accepted, in bytes.
     pub max_file_bytes: u64,
+    /// Memory budget in bytes for the items in flight (see `engine::memory`); `None`: no
+    /// admission by memory, only `jobs`.
+    pub max_memory: Option<u64>,
 }
 
 impl Default for Profile {
@@ -33,6 +36,7 @@ impl Default for Profile {
             workers: 0,
             cache_dir: None,
             max_file_bytes: 2 << 30,
+            max_memory: None,
         }
     }
 }

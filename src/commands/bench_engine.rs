@@ -48,6 +48,7 @@ fn args(
         set: vec![],
         force: vec![],
         jobs: Some(jobs),
+        max_memory: None,
         profile: None,
         no_cache: false,
         keep_going: false,

@@ -288,6 +288,7 @@ fn fig6(cx: &Ctx<'_>) -> anyhow::Result<()> {
             x_range: None,
             y_range: None,
             lines,
+            y_names: Vec::new(),
         },
     )
 }
@@ -372,12 +373,13 @@ fn fig3(cx: &Ctx<'_>) -> anyhow::Result<()> {
     cx.plot(
         "fig3",
         &PlotSpec {
-            title: "Symmetry space: off-diagonality of every symmetry (rows: tosca_5k shapes in name order)".into(),
+            title: "Symmetry space: every symmetry of the tosca_5k batch".into(),
             x_label: "off-diagonality score <W,|C|>/sum|C|".into(),
-            y_label: "shape (row)".into(),
+            y_label: "shape".into(),
             x_range: None,
-            y_range: Some((-1.0, row.len() as f64)),
+            y_range: Some((-0.5, row.len() as f64 - 0.5)),
             lines,
+            y_names: row.clone(),
         },
     )
 }
@@ -503,6 +505,7 @@ fn fig7(cx: &Ctx<'_>) -> anyhow::Result<()> {
             x_range: Some((0.0, 1.0)),
             y_range: Some((0.0, 1.02)),
             lines,
+            y_names: Vec::new(),
         },
     )
 }

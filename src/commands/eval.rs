@@ -275,6 +275,7 @@ fn plot_curves(
         x_range: Some((0.0, 0.25)),
         y_range: Some((0.0, 1.02)),
         lines,
+        y_names: Vec::new(),
     };
     let mut written = Vec::new();
     let all: Vec<Line> = sums

@@ -1,5 +1,6 @@
 //! The subcommands.
 
+pub mod bench_compare;
 pub mod bench_eigs;
 pub mod bench_engine;
 pub mod bench_paper;

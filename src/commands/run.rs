@@ -43,6 +43,10 @@ pub struct PipelineArgs {
     /// Items in flight at once (default: the profile's).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Memory budget for the items in flight (e.g. 8G): items wait while their estimated
+    /// peaks (about 6.5 KiB per vertex for the default pipeline) would exceed it.
+    #[arg(long, value_parser = super::cache::parse_size, value_name = "SIZE")]
+    pub max_memory: Option<u64>,
     /// A run profile (RON), see configs/.
     #[arg(long)]
     pub profile: Option<PathBuf>,
@@ -230,6 +234,12 @@ pub fn run(
         par,
         force: args.force.iter().cloned().collect::<HashSet<_>>(),
         cancel,
+        max_memory: args.max_memory.or(profile.max_memory),
+        estimates: if args.max_memory.or(profile.max_memory).is_some() {
+            crate::engine::memory::estimates(&items)
+        } else {
+            Vec::new()
+        },
     };
     let mut trace = std::io::BufWriter::new(std::fs::File::create(args.out.join("trace.tsv"))?);
     writeln!(

@@ -101,6 +101,12 @@ pub struct ExecOptions {
     pub force: HashSet<String>,
     /// Set to stop admitting items (Ctrl-C, or the first failure under `terminate`).
     pub cancel: Arc<AtomicBool>,
+    /// Memory budget in bytes: an item is admitted only while the estimates of the items in
+    /// flight plus its own fit (one item is always admitted, so a lone large item runs by
+    /// itself, with a warning).
+    pub max_memory: Option<u64>,
+    /// Estimated peak bytes per item (`(items,)`; empty: no admission by memory).
+    pub estimates: Vec<u64>,
 }
 
 struct Job {
@@ -170,6 +176,7 @@ pub fn execute(
         let mut states: Vec<Option<ItemState>> = (0..items.len()).map(|_| None).collect();
         let mut next_item = 0;
         let mut in_flight = 0;
+        let mut reserved: u64 = 0;
         let mut finished = 0;
         let sources: Vec<usize> = (0..n_nodes)
             .filter(|&i| plan.nodes[i].inputs.is_empty())
@@ -194,7 +201,29 @@ pub fn execute(
                 && next_item < items.len()
                 && !opts.cancel.load(Ordering::Relaxed)
             {
+                let need = opts.estimates.get(next_item).copied().unwrap_or(0);
+                if let Some(max) = opts.max_memory {
+                    if in_flight > 0 && reserved + need > max {
+                        tracing::debug!(
+                            "holding back {} ({} MB estimated, {} MB of --max-memory {} MB in use)",
+                            items[next_item].name,
+                            need >> 20,
+                            reserved >> 20,
+                            max >> 20
+                        );
+                        break;
+                    }
+                    if need > max {
+                        tracing::warn!(
+                            "{} needs about {} MB, more than --max-memory {} MB: running it alone",
+                            items[next_item].name,
+                            need >> 20,
+                            max >> 20
+                        );
+                    }
+                }
                 admit(&mut states, next_item);
+                reserved += need;
                 next_item += 1;
                 in_flight += 1;
             }
@@ -300,6 +329,7 @@ pub fn execute(
                     outputs: st.records,
                 });
                 in_flight -= 1;
+                reserved -= opts.estimates.get(item).copied().unwrap_or(0);
                 finished += 1;
             }
         }
@@ -518,6 +548,8 @@ mod tests {
                 par: faer::Par::Seq,
                 force: Default::default(),
                 cancel: Arc::new(AtomicBool::new(false)),
+                max_memory: None,
+                estimates: Vec::new(),
             };
             let mut done = Vec::new();
             execute(&plan, &items, None, &opts, &mut |e| {

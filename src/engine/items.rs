@@ -61,7 +61,8 @@ pub fn collect_items(inputs: &[String], max_file_bytes: u64) -> Result<Vec<Item>
             ));
         }
     }
-    let mut taken = HashSet::new();
+    // The run's own files live beside the item folders: no item may take their names.
+    let mut taken: HashSet<String> = RESERVED.iter().map(|r| r.to_string()).collect();
     let mut items = Vec::with_capacity(sources.len());
     for (label, path) in sources {
         let stem = match &path {
@@ -136,6 +137,9 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
     }
     Ok(())
 }
+
+/// Names of the files a run writes beside the item folders in `--out`.
+pub const RESERVED: &[&str] = &["run.json", "trace.tsv"];
 
 /// Keeps `[A-Za-z0-9._-]`, replaces the rest with `_`, never starts with `.`, at most 100 bytes.
 pub fn safe_name(stem: &str) -> String {

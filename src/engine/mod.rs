@@ -3,6 +3,7 @@
 
 pub mod exec;
 pub mod items;
+pub mod memory;
 pub mod plan;
 pub mod registry;
 pub mod spec;

@@ -34,7 +34,23 @@ pub struct PlotSpec {
     pub y_range: Option<(f64, f64)>,
     /// The series.
     pub lines: Vec<Line>,
+    /// Names for integer y values (rows of a strip plot); empty: numeric labels.
+    pub y_names: Vec<String>,
 }
+
+/// Colours that stay apart on white (Tableau 10).
+const COLOURS: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
 
 /// A plot could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -147,15 +163,27 @@ where
         .y_label_area_size(56)
         .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
         .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .x_desc(&spec.x_label)
+    let names = &spec.y_names;
+    let y_fmt = |y: &f64| {
+        if names.is_empty() {
+            format!("{y:.2}")
+        } else if (y - y.round()).abs() < 1e-9 && *y >= 0.0 {
+            names.get(y.round() as usize).cloned().unwrap_or_default()
+        } else {
+            String::new()
+        }
+    };
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(&spec.x_label)
         .y_desc(&spec.y_label)
         .label_style(("sans-serif", 14))
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .y_label_formatter(&y_fmt);
+    if !names.is_empty() {
+        mesh.y_labels(names.len() + 2);
+    }
+    mesh.draw().map_err(|e| e.to_string())?;
     for (i, line) in spec.lines.iter().enumerate() {
-        let color = Palette99::pick(i).to_rgba();
+        let color = COLOURS[i % COLOURS.len()].to_rgba();
         let pts = line
             .points
             .iter()

@@ -2,9 +2,11 @@
 
 mod accuracy;
 mod cli;
+mod degenerate;
 mod detection;
 mod engine;
 mod eval;
+mod hardening;
 mod loaders;
 mod operators;
 mod shared_data;

@@ -16,6 +16,6 @@ pub use descriptors::{HksStage, WksStage};
 pub use eigs::{EigsDenseStage, EigsStage};
 pub use fmap::FmapStage;
 pub use laplacian::LaplacianStage;
-pub use load::{LoadParams, LoadStage};
+pub use load::{LoadParams, LoadStage, MAX_FACES, MAX_VERTICES};
 pub use sample::SampleStage;
 pub use vote::VoteStage;

@@ -106,10 +106,17 @@ pub fn characterize(
             }
         })
         .collect();
+    // Globals first, the most isometric (lowest distortion) one as id 0; partials by support.
     out.sort_by(|a, b| {
-        (a.kind != SymmetryKind::Global)
-            .cmp(&(b.kind != SymmetryKind::Global))
-            .then(b.support.cmp(&a.support))
+        let (ga, gb) = (
+            a.kind == SymmetryKind::Global,
+            b.kind == SymmetryKind::Global,
+        );
+        gb.cmp(&ga).then(if ga && gb {
+            a.distortion.total_cmp(&b.distortion)
+        } else {
+            b.support.cmp(&a.support)
+        })
     });
     let scores: Vec<f64> = out.iter().map(|s| s.offdiag_score).collect();
     let clusters = cluster_1d(&scores, opts.cluster_gap);

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::fit::fit_map;
-use super::partial::{partial_map, PartialOptions};
+use super::partial::{distortion, partial_map, probes, PartialOptions};
 use super::zoomout::{global_map, ZoomOutOptions};
 use crate::bdm::Embedding;
 use crate::eigs::Spectrum;
@@ -32,6 +32,11 @@ pub struct FmapOptions {
     /// Laplacian-commutativity weight of a partial symmetry's fit (its region does not span
     /// the basis, so the fit needs the prior).
     pub partial_mu: f64,
+    /// A partial symmetry defined on every vertex whose distortion is below this fraction
+    /// of the best global candidate's is refitted as a global map (the first vote group is
+    /// not always the reflection), which becomes a global symmetry when it is more isometric
+    /// than that candidate; 0 turns this off. Recorded in the symmetry's notes.
+    pub promote_ratio: f64,
 }
 
 impl Default for FmapOptions {
@@ -41,6 +46,7 @@ impl Default for FmapOptions {
             partial: PartialOptions::default(),
             partial_k: 30,
             partial_mu: 0.1,
+            promote_ratio: 0.2,
         }
     }
 }
@@ -146,5 +152,71 @@ pub fn symmetry_maps(
             }
         })
         .collect();
+    let mut maps: Vec<SymmetryMap> = maps;
+    promote_whole_partial(mesh, spec, emb, &mass, &mut maps, opts);
     Symmetries { n_verts: n, maps }
+}
+
+/// Biharmonic distortion of `map` on 200 evenly spaced vertices (unmapped ones skipped).
+fn whole_distortion(emb: &Embedding, map: &[i32]) -> f64 {
+    let all: Vec<u32> = (0..map.len() as u32)
+        .filter(|&v| map[v as usize] >= 0)
+        .collect();
+    let pr = probes(&all, 200);
+    let images: Vec<u32> = pr.iter().map(|&v| map[v as usize] as u32).collect();
+    distortion(emb, &pr, &images)
+}
+
+/// Refits, as a global map, the most isometric partial symmetry that is defined on every
+/// vertex, when its distortion is below `promote_ratio` × the best global candidate's; the
+/// refit becomes a global symmetry when it is more isometric than that candidate.
+fn promote_whole_partial(
+    mesh: &Mesh,
+    spec: &Spectrum,
+    emb: &Embedding,
+    mass: &[f64],
+    maps: &mut [SymmetryMap],
+    opts: &FmapOptions,
+) {
+    if !(opts.promote_ratio > 0.0) {
+        return;
+    }
+    let best_global = maps
+        .iter()
+        .filter(|m| m.kind == SymmetryKind::Global)
+        .map(|m| whole_distortion(emb, &m.map))
+        .fold(f64::INFINITY, f64::min);
+    let candidate = maps
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| m.kind == SymmetryKind::Partial && m.map.iter().all(|&t| t >= 0))
+        .map(|(i, m)| (i, whole_distortion(emb, &m.map)))
+        .filter(|&(_, d)| d < opts.promote_ratio * best_global)
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    let Some((i, partial_d)) = candidate else {
+        return;
+    };
+    let d = global_map(mesh, spec, emb, mass, &maps[i].pairs, &opts.zoomout);
+    let map: Vec<i32> = d.map.into_iter().map(|t| t as i32).collect();
+    let global_d = whole_distortion(emb, &map);
+    let m = &mut maps[i];
+    let verdict = if global_d < best_global {
+        "promoted to global"
+    } else {
+        "kept partial"
+    };
+    let note = format!(
+        "{verdict}: a partial group defined everywhere with distortion {partial_d:.4} < \
+         {} × the global candidate's {best_global:.4}; its global refit has {global_d:.4}",
+        opts.promote_ratio
+    );
+    tracing::info!("{note}");
+    m.notes.insert(0, note);
+    if global_d < best_global {
+        m.kind = SymmetryKind::Global;
+        m.fmap = d.fmap;
+        m.k = d.k;
+        m.map = map;
+        m.notes.extend(d.notes);
+    }
 }
