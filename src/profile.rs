@@ -52,16 +52,23 @@ impl Profile {
         };
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read profile {}", path.display()))?;
+        Self::parse(&path.display().to_string(), &text)
+            .map_err(|e| anyhow::anyhow!(crate::commands::run::PlanUsage(e)))
+    }
+
+    /// Parses a profile's text; the error is `name:line:col: what`. Never panics on hostile
+    /// text (fuzzed).
+    ///
+    /// # Errors
+    /// Invalid RON or fields.
+    pub fn parse(name: &str, text: &str) -> Result<Self, String> {
         crate::engine::spec::ron_options()
-            .from_str(&text)
+            .from_str(text)
             .map_err(|e| {
-                anyhow::anyhow!(crate::commands::run::PlanUsage(format!(
-                    "{}:{}:{}: {}",
-                    path.display(),
-                    e.span.start.line,
-                    e.span.start.col,
-                    e.code
-                )))
+                format!(
+                    "{name}:{}:{}: {}",
+                    e.span.start.line, e.span.start.col, e.code
+                )
             })
     }
 

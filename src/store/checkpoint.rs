@@ -111,36 +111,7 @@ impl Store {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Err(Miss::Absent),
             Err(e) => return Err(Miss::Invalid(format!("cannot read: {e}"))),
         };
-        let bad = |why: String| Miss::Invalid(why);
-        if bytes.len() < 12 || &bytes[..8] != MAGIC {
-            return Err(bad("not a symflow checkpoint (bad magic)".into()));
-        }
-        let hlen = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes")) as usize;
-        let header_bytes = bytes
-            .get(12..12 + hlen)
-            .ok_or_else(|| bad("truncated header".into()))?;
-        let header: Header = decode(header_bytes).map_err(|e| bad(format!("bad header: {e}")))?;
-        if header.format != STORE_FORMAT {
-            return Err(bad(format!(
-                "store format {} (this symflow writes {STORE_FORMAT})",
-                header.format
-            )));
-        }
-        if header.kind != kind || header.stage_version != stage_version || header.key != key {
-            return Err(bad("header does not match its key".into()));
-        }
-        let payload = &bytes[12 + hlen..];
-        if payload.len() as u64 != header.payload_len {
-            return Err(bad(format!(
-                "payload is {} bytes, header says {}",
-                payload.len(),
-                header.payload_len
-            )));
-        }
-        if blake3::hash(payload).as_bytes() != &header.checksum {
-            return Err(bad("payload checksum mismatch".into()));
-        }
-        decode(payload).map_err(|e| bad(format!("bad payload: {e}")))
+        decode_checkpoint(&bytes, kind, stage_version, key)
     }
 
     /// Writes a checkpoint atomically (temp file, fsync, rename). Concurrent writers of the same
@@ -159,21 +130,7 @@ impl Store {
         let dir = path.parent().expect("checkpoint has a folder");
         std::fs::create_dir_all(dir)
             .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-        let payload = encode(record)?;
-        let header = Header {
-            format: STORE_FORMAT,
-            kind: kind.to_string(),
-            stage_version,
-            key: key.to_string(),
-            artifacts: record
-                .outputs
-                .iter()
-                .map(|a| a.kind().to_string())
-                .collect(),
-            payload_len: payload.len() as u64,
-            checksum: *blake3::hash(&payload).as_bytes(),
-        };
-        let hb = encode(&header)?;
+        let bytes = encode_checkpoint(kind, stage_version, key, record)?;
         let tmp = dir.join(format!(
             ".tmp-{}-{}-{key}",
             std::process::id(),
@@ -181,10 +138,7 @@ impl Store {
         ));
         let write = || -> std::io::Result<()> {
             let mut f = std::fs::File::create(&tmp)?;
-            f.write_all(MAGIC)?;
-            f.write_all(&(hb.len() as u32).to_le_bytes())?;
-            f.write_all(&hb)?;
-            f.write_all(&payload)?;
+            f.write_all(&bytes)?;
             f.sync_all()?;
             std::fs::rename(&tmp, &path)?;
             Ok(())
@@ -193,8 +147,86 @@ impl Store {
             let _ = std::fs::remove_file(&tmp);
             format!("cannot write checkpoint {}: {e}", path.display())
         })?;
-        Ok((12 + hb.len() + payload.len()) as u64)
+        Ok(bytes.len() as u64)
     }
+}
+
+/// Verifies and decodes the bytes of a checkpoint file expected to hold `kind` at
+/// `stage_version` under `key`: magic, header, store format, kind, version, key, payload
+/// length and blake3 checksum, then the payload. Never panics on hostile bytes (fuzzed).
+///
+/// # Errors
+/// [`Miss::Invalid`] naming the first check that failed.
+pub fn decode_checkpoint(
+    bytes: &[u8],
+    kind: &str,
+    stage_version: u32,
+    key: &str,
+) -> Result<Record, Miss> {
+    let bad = |why: String| Miss::Invalid(why);
+    if bytes.len() < 12 || &bytes[..8] != MAGIC {
+        return Err(bad("not a symflow checkpoint (bad magic)".into()));
+    }
+    let hlen = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes")) as usize;
+    let header_bytes = bytes
+        .get(12..12 + hlen)
+        .ok_or_else(|| bad("truncated header".into()))?;
+    let header: Header = decode(header_bytes).map_err(|e| bad(format!("bad header: {e}")))?;
+    if header.format != STORE_FORMAT {
+        return Err(bad(format!(
+            "store format {} (this symflow writes {STORE_FORMAT})",
+            header.format
+        )));
+    }
+    if header.kind != kind || header.stage_version != stage_version || header.key != key {
+        return Err(bad("header does not match its key".into()));
+    }
+    let payload = &bytes[12 + hlen..];
+    if payload.len() as u64 != header.payload_len {
+        return Err(bad(format!(
+            "payload is {} bytes, header says {}",
+            payload.len(),
+            header.payload_len
+        )));
+    }
+    if blake3::hash(payload).as_bytes() != &header.checksum {
+        return Err(bad("payload checksum mismatch".into()));
+    }
+    decode(payload).map_err(|e| bad(format!("bad payload: {e}")))
+}
+
+/// The bytes of a checkpoint file for `record` (magic, header length, header, payload), as
+/// [`Store::put`] writes them.
+///
+/// # Errors
+/// Encoding failures.
+pub fn encode_checkpoint(
+    kind: &str,
+    stage_version: u32,
+    key: &str,
+    record: &Record,
+) -> Result<Vec<u8>, String> {
+    let payload = encode(record)?;
+    let header = Header {
+        format: STORE_FORMAT,
+        kind: kind.to_string(),
+        stage_version,
+        key: key.to_string(),
+        artifacts: record
+            .outputs
+            .iter()
+            .map(|a| a.kind().to_string())
+            .collect(),
+        payload_len: payload.len() as u64,
+        checksum: *blake3::hash(&payload).as_bytes(),
+    };
+    let hb = encode(&header)?;
+    let mut out = Vec::with_capacity(12 + hb.len() + payload.len());
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&(hb.len() as u32).to_le_bytes());
+    out.extend_from_slice(&hb);
+    out.extend_from_slice(&payload);
+    Ok(out)
 }
 
 /// The key of a node run: blake3 over the store format, kind, stage version, canonical params
@@ -217,4 +249,13 @@ pub fn node_key(
         h.update(b"\0");
     }
     h.finalize().to_hex().to_string()
+}
+
+/// Decodes a checkpoint payload (what follows the header) into a record, without the
+/// checksum: for tools and fuzzing; the store itself reads through [`decode_checkpoint`].
+///
+/// # Errors
+/// Malformed or trailing bytes.
+pub fn decode_record(bytes: &[u8]) -> Result<Record, String> {
+    decode(bytes)
 }

@@ -3,4 +3,7 @@
 mod checkpoint;
 mod codec;
 
-pub use checkpoint::{node_key, Miss, Record, Store, STORE_FORMAT};
+pub use checkpoint::{
+    decode_checkpoint, decode_record, encode_checkpoint, node_key, Miss, Record, Store,
+    STORE_FORMAT,
+};

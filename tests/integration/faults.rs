@@ -1,0 +1,269 @@
+//! The fault campaign: SIGKILL at 20 moments over a batch with a resume after each (the final
+//! outputs byte-identical to an uninterrupted run, no invalid checkpoint ever met), an
+//! unusable cache folder, a full disk (a file-size limit), checkpoints of another store
+//! format, and stale temp files of killed writes.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("symflow-faults-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const PIPE: &str = r#"Pipeline(
+    version: 1,
+    nodes: [
+        (id: "mesh", kind: "load"),
+        (id: "ops", kind: "laplacian", inputs: {"mesh": "mesh.mesh"}),
+        (id: "spec", kind: "eigs", inputs: {"operators": "ops.operators"}, params: (k: 40)),
+    ],
+)
+"#;
+
+const ITEMS: &[&str] = &[
+    "builtin:icosphere:4",
+    "builtin:torus:120",
+    "builtin:capsule:96",
+    "builtin:icosphere:5",
+    "builtin:torus:90",
+    "builtin:capsule:64",
+];
+
+fn cmd(pipe: &Path, out: &Path, cache: &Path) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_symflow"));
+    c.env_remove("RUST_LOG")
+        .args(["--threads", "1", "run"])
+        .arg(pipe)
+        .args(ITEMS)
+        .arg("--out")
+        .arg(out)
+        .arg("--cache")
+        .arg(cache)
+        .args(["--jobs", "2"]);
+    c
+}
+
+/// Every output file of a run folder but the run's own logs (which hold timings).
+fn outputs(out: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut v = Vec::new();
+    for item in std::fs::read_dir(out).unwrap() {
+        let item = item.unwrap().path();
+        if item.is_dir() {
+            for f in std::fs::read_dir(&item).unwrap() {
+                let f = f.unwrap().path();
+                v.push((
+                    f.strip_prefix(out).unwrap().to_path_buf(),
+                    std::fs::read(&f).unwrap(),
+                ));
+            }
+        }
+    }
+    v.sort();
+    v
+}
+
+/// A deterministic pseudo-random sequence in [0, 1) (splitmix64).
+fn uniform(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    (z ^ (z >> 31)) as f64 / 2f64.powi(64)
+}
+
+#[test]
+fn twenty_sigkills_with_resumes_end_byte_identical_to_an_uninterrupted_run() {
+    let d = scratch("campaign");
+    let pipe = d.join("p.ron");
+    std::fs::write(&pipe, PIPE).unwrap();
+    let t0 = Instant::now();
+    let r = cmd(&pipe, &d.join("ref"), &d.join("ref-cache"))
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let reference = outputs(&d.join("ref"));
+    let full = t0.elapsed().as_secs_f64();
+    assert_eq!(
+        reference.len(),
+        ITEMS.len() * 1,
+        "one eigenvalue file per item"
+    );
+    let (out, cache) = (d.join("out"), d.join("cache"));
+    let mut state = 7u64;
+    let mut killed = 0;
+    for _ in 0..20 {
+        let mut child = cmd(&pipe, &out, &cache)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Anywhere in the first 60 % of an uninterrupted run's time (resumes are shorter).
+        std::thread::sleep(Duration::from_secs_f64(uniform(&mut state) * 0.6 * full));
+        if child.try_wait().unwrap().is_none() {
+            child.kill().unwrap();
+            killed += 1;
+        }
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !err.contains("invalid"),
+            "an invalid checkpoint was met:\n{err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    assert!(
+        killed >= 10,
+        "only {killed} of 20 runs were still running when killed"
+    );
+    let r = cmd(&pipe, &out, &cache).output().unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{err}");
+    assert!(
+        !err.contains("invalid"),
+        "an invalid checkpoint was met:\n{err}"
+    );
+    assert_eq!(
+        outputs(&out),
+        reference,
+        "outputs differ from the uninterrupted run"
+    );
+}
+
+#[test]
+fn an_unusable_cache_folder_is_a_clear_error() {
+    let d = scratch("cache");
+    let pipe = d.join("p.ron");
+    std::fs::write(&pipe, PIPE).unwrap();
+    // A cache "folder" that is a file.
+    let file = d.join("not-a-folder");
+    std::fs::write(&file, "x").unwrap();
+    let r = cmd(&pipe, &d.join("o1"), &file.join("sub"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("not-a-folder") && !err.contains("panicked"),
+        "{err}"
+    );
+    // A read-only one (root ignores permissions: then this part is skipped, visibly).
+    let ro = d.join("ro");
+    std::fs::create_dir_all(&ro).unwrap();
+    let mut perm = std::fs::metadata(&ro).unwrap().permissions();
+    std::os::unix::fs::PermissionsExt::set_mode(&mut perm, 0o555);
+    std::fs::set_permissions(&ro, perm).unwrap();
+    if std::fs::write(ro.join("probe"), "x").is_ok() {
+        eprintln!("SKIPPED read-only cache check: running as root, permissions are not enforced");
+    } else {
+        let r = cmd(&pipe, &d.join("o2"), &ro).output().unwrap();
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains("ro") && err.to_lowercase().contains("permission"),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn a_full_disk_fails_the_items_cleanly_and_the_rerun_succeeds() {
+    let d = scratch("disk");
+    let pipe = d.join("p.ron");
+    std::fs::write(&pipe, PIPE).unwrap();
+    let (out, cache) = (d.join("o"), d.join("c"));
+    // A 64 KiB file-size limit (SIGXFSZ ignored, so writes fail with EFBIG as on a full disk):
+    // meshes and spectra of these items need more.
+    let c = cmd(&pipe, &out, &cache);
+    let args: Vec<String> = c
+        .get_args()
+        .map(|a| format!("'{}'", a.to_string_lossy()))
+        .collect();
+    let script = format!(
+        "trap '' XFSZ; ulimit -f 64; exec '{}' {} --keep-going",
+        env!("CARGO_BIN_EXE_symflow"),
+        args.join(" ")
+    );
+    let o: Output = Command::new("bash").args(["-c", &script]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("cannot write checkpoint") && err.contains("too large"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    let r = cmd(&pipe, &out, &cache).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(outputs(&out).len(), ITEMS.len());
+}
+
+fn checkpoint_files(cache: &Path) -> Vec<PathBuf> {
+    let mut v = Vec::new();
+    let mut stack = vec![cache.to_path_buf()];
+    while let Some(p) = stack.pop() {
+        for e in std::fs::read_dir(&p).unwrap() {
+            let e = e.unwrap().path();
+            if e.is_dir() {
+                stack.push(e);
+            } else if e.extension().is_some_and(|x| x == "bin") {
+                v.push(e);
+            }
+        }
+    }
+    v
+}
+
+#[test]
+fn other_store_formats_are_misses_and_stale_temp_files_are_collected() {
+    let d = scratch("format");
+    let pipe = d.join("p.ron");
+    std::fs::write(&pipe, PIPE).unwrap();
+    let (out, cache) = (d.join("o"), d.join("c"));
+    assert!(cmd(&pipe, &out, &cache).output().unwrap().status.success());
+    // The header's first field is the store format (bincode varint right after the 12-byte
+    // preamble): pretend every checkpoint was written by store format 2.
+    let files = checkpoint_files(&cache);
+    assert!(!files.is_empty());
+    for f in &files {
+        let mut b = std::fs::read(f).unwrap();
+        assert_eq!(b[12], symflow::store::STORE_FORMAT as u8);
+        b[12] = symflow::store::STORE_FORMAT as u8 + 1;
+        std::fs::write(f, b).unwrap();
+    }
+    let r = cmd(&pipe, &out, &cache).output().unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{err}");
+    assert!(err.contains("store format 2"), "the miss is logged: {err}");
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("run.json")).unwrap()).unwrap();
+    for it in v["items"].as_array().unwrap() {
+        assert_eq!(it["nodes"]["spec"]["status"], "computed", "{it}");
+    }
+    // A temp file of a write killed two hours ago goes; a fresh one (a live writer) stays.
+    let dir = files[0].parent().unwrap();
+    let (stale, fresh) = (
+        dir.join(".tmp-99999-0-stale"),
+        dir.join(".tmp-99999-1-fresh"),
+    );
+    std::fs::write(&stale, "partial").unwrap();
+    std::fs::write(&fresh, "partial").unwrap();
+    let old = std::time::SystemTime::now() - Duration::from_secs(7200);
+    std::fs::File::options()
+        .write(true)
+        .open(&stale)
+        .unwrap()
+        .set_modified(old)
+        .unwrap();
+    let r = Command::new(env!("CARGO_BIN_EXE_symflow"))
+        .args(["cache", "--cache"])
+        .arg(&cache)
+        .arg("gc")
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(!stale.exists(), "the stale temp file is removed");
+    assert!(fresh.exists(), "a fresh temp file is kept");
+}
