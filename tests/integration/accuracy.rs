@@ -162,3 +162,63 @@ fn tosca_hires_landmarks_mapped_to_the_right_side() {
     // Target: every mesh. Pinned: one below (cat4 today).
     assert!(f.len() <= 1, "meshes under 99%: {f:?}");
 }
+
+#[test]
+fn eval_finds_every_ground_truth_format_of_the_shared_data() {
+    let Some(data) = data_dir("eval on shared data") else {
+        return;
+    };
+    // Dense (.vts/.sym.vts), class landmarks (.pid), the single SCAPE .pid, SHREC'07 rotation
+    // orbits (octopus) and reflection landmarks (.vts + .sym.info), the face's full map.
+    let meshes = [
+        "tosca_5k/meshes/wolf0.off",
+        "tosca_hires/meshes/wolf1.off",
+        "scape/meshes/mesh001.off",
+        "shrec07_watertight/meshes/126.off",
+        "shrec07_watertight/meshes/384.off",
+        "face_sfm/sfm_reference.obj",
+    ];
+    let out = std::env::temp_dir().join(format!("symflow-eval-shared-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_symflow"))
+        .args(["--threads", "2", "run", "default"])
+        .args(meshes.iter().map(|m| data.join(m)))
+        .arg("--out")
+        .arg(&out)
+        .args(["--no-cache", "-q"])
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let ev = std::process::Command::new(env!("CARGO_BIN_EXE_symflow"))
+        .args(["--threads", "2", "eval"])
+        .arg(&out)
+        .args(["--format", "json"])
+        .output()
+        .unwrap();
+    assert!(ev.status.success(), "{}", String::from_utf8_lossy(&ev.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&ev.stdout).unwrap();
+    let items = j["items"].as_array().unwrap();
+    assert_eq!(items.len(), meshes.len());
+    for it in items {
+        assert_eq!(it["status"], "scored", "{it}");
+        assert!(!it["truth_files"].as_array().unwrap().is_empty());
+        if it["item"] == "126" {
+            // Two 8-element orbits; the reflection pairs are absent.
+            assert!(it["symmetry0"].is_null(), "{it}");
+            assert_eq!(it["orbits"]["landmarks"], 16, "{it}");
+        } else {
+            let s = &it["symmetry0"]["score"];
+            assert!(s["under"][25][1].as_f64().unwrap() >= 0.99, "{}: {s}", it["item"]);
+        }
+    }
+    let datasets: Vec<&str> = j["datasets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d["dataset"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        datasets,
+        ["tosca_5k", "tosca_hires", "scape", "shrec07_watertight", "face_sfm"]
+    );
+}

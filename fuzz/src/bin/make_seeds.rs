@@ -34,7 +34,13 @@ fn off_variants(m: &Mesh) -> Vec<Vec<u8>> {
     }
     // One quad (fan-triangulated by the reader).
     let quad = "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n".to_string();
-    vec![plain, crlf.into_bytes(), commented.into_bytes(), coff.into_bytes(), quad.into_bytes()]
+    vec![
+        plain,
+        crlf.into_bytes(),
+        commented.into_bytes(),
+        coff.into_bytes(),
+        quad.into_bytes(),
+    ]
 }
 
 fn obj_variants(m: &Mesh) -> Vec<Vec<u8>> {
@@ -44,7 +50,13 @@ fn obj_variants(m: &Mesh) -> Vec<Vec<u8>> {
     }
     let _ = writeln!(plain, "vt 0 0\nvn 0 0 1");
     for f in &m.faces {
-        let _ = writeln!(plain, "f {}/1/1 {}/1/1 {}/1/1", f[0] + 1, f[1] + 1, f[2] + 1);
+        let _ = writeln!(
+            plain,
+            "f {}/1/1 {}/1/1 {}/1/1",
+            f[0] + 1,
+            f[1] + 1,
+            f[2] + 1
+        );
     }
     let negative = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf -4 -3 -2 -1\n".to_string();
     vec![plain.into_bytes(), negative.into_bytes()]
@@ -67,7 +79,11 @@ fn ply_variants(m: &Mesh) -> Vec<Vec<u8>> {
     }
     let binary = |big: bool, double: bool| {
         let mut b = header(
-            if big { "binary_big_endian" } else { "binary_little_endian" },
+            if big {
+                "binary_big_endian"
+            } else {
+                "binary_little_endian"
+            },
             if double { "double" } else { "float" },
             "uint",
         )
@@ -86,12 +102,21 @@ fn ply_variants(m: &Mesh) -> Vec<Vec<u8>> {
         for f in &m.faces {
             b.push(3);
             for &v in f {
-                b.extend(if big { v.to_be_bytes() } else { v.to_le_bytes() });
+                b.extend(if big {
+                    v.to_be_bytes()
+                } else {
+                    v.to_le_bytes()
+                });
             }
         }
         b
     };
-    vec![ascii.into_bytes(), binary(false, false), binary(true, true), binary(false, true)]
+    vec![
+        ascii.into_bytes(),
+        binary(false, false),
+        binary(true, true),
+        binary(false, true),
+    ]
 }
 
 fn main() {
@@ -121,13 +146,25 @@ fn main() {
     // Checkpoints of real artifacts: a mesh and a spectrum.
     let (mesh, report) = clean(&icosphere(1), "seed", &CleanOptions::default()).unwrap();
     let ops = cotan_laplacian(&mesh, &LaplacianOptions::default()).unwrap();
-    let spec = eigs(&ops, &EigsOptions { k: 6, ..Default::default() }, faer::Par::Seq).unwrap();
+    let spec = eigs(
+        &ops,
+        &EigsOptions {
+            k: 6,
+            ..Default::default()
+        },
+        faer::Par::Seq,
+    )
+    .unwrap();
     let records = [
         Record::new(vec![Artifact::Mesh(LoadedMesh { mesh, report })]).unwrap(),
         Record::new(vec![Artifact::Spectrum(spec)]).unwrap(),
     ];
     for (i, r) in records.iter().enumerate() {
-        put(&corpus.join("checkpoint"), &format!("seed-{i}.bin"), &encode_checkpoint("eigs", 1, "k", r).unwrap());
+        put(
+            &corpus.join("checkpoint"),
+            &format!("seed-{i}.bin"),
+            &encode_checkpoint("eigs", 1, "k", r).unwrap(),
+        );
     }
     eprintln!("wrote the seed corpus under {}", corpus.display());
 }
