@@ -188,14 +188,22 @@ fn eval_finds_every_ground_truth_format_of_the_shared_data() {
         .args(["--no-cache", "-q"])
         .output()
         .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let ev = std::process::Command::new(env!("CARGO_BIN_EXE_symflow"))
         .args(["--threads", "2", "eval"])
         .arg(&out)
         .args(["--format", "json"])
         .output()
         .unwrap();
-    assert!(ev.status.success(), "{}", String::from_utf8_lossy(&ev.stderr));
+    assert!(
+        ev.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ev.stderr)
+    );
     let j: serde_json::Value = serde_json::from_slice(&ev.stdout).unwrap();
     let items = j["items"].as_array().unwrap();
     assert_eq!(items.len(), meshes.len());
@@ -208,7 +216,11 @@ fn eval_finds_every_ground_truth_format_of_the_shared_data() {
             assert_eq!(it["orbits"]["landmarks"], 16, "{it}");
         } else {
             let s = &it["symmetry0"]["score"];
-            assert!(s["under"][25][1].as_f64().unwrap() >= 0.99, "{}: {s}", it["item"]);
+            assert!(
+                s["under"][25][1].as_f64().unwrap() >= 0.99,
+                "{}: {s}",
+                it["item"]
+            );
         }
     }
     let datasets: Vec<&str> = j["datasets"]
@@ -219,6 +231,12 @@ fn eval_finds_every_ground_truth_format_of_the_shared_data() {
         .collect();
     assert_eq!(
         datasets,
-        ["tosca_5k", "tosca_hires", "scape", "shrec07_watertight", "face_sfm"]
+        [
+            "tosca_5k",
+            "tosca_hires",
+            "scape",
+            "shrec07_watertight",
+            "face_sfm"
+        ]
     );
 }

@@ -331,3 +331,56 @@ fn eval_reads_maps_in_the_source_numbering_when_cleaning_drops_vertices() {
     assert!(s0["mean"].as_f64().unwrap() < 0.01, "{s0}");
     assert_eq!(j["items"][0]["truth_pairs_dropped"], 0);
 }
+
+#[test]
+fn eval_writes_png_and_svg_plots_and_curves_csv() {
+    let n = 20u32;
+    let mesh = shapes::square_patch(n);
+    let root = tempdir("plots");
+    let src = root.join("set/meshes/patch.off");
+    write_mesh(&src, &mesh);
+    let id = |i: u32, j: u32| (j * (n + 1) + i) as i32;
+    let mirror: Vec<i32> = (0..=n)
+        .flat_map(|j| (0..=n).map(move |i| id(n - i, j)))
+        .collect();
+    let gt: String = mirror.iter().map(|t| format!("{}\n", t + 1)).collect();
+    std::fs::create_dir_all(root.join("set/corres")).unwrap();
+    std::fs::write(root.join("set/corres/patch_symmetry.txt"), gt).unwrap();
+    let run = root.join("run");
+    fake_run(&run, "patch", &src, &[mirror]);
+    let (plots, curves) = (root.join("plots"), root.join("curves.csv"));
+    let out = Command::new(env!("CARGO_BIN_EXE_symflow"))
+        .arg("eval")
+        .arg(&run)
+        .arg("--plot")
+        .arg(&plots)
+        .arg("--curves")
+        .arg(&curves)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    if err.contains("no TrueType font")
+        && std::env::var("SYMFLOW_REQUIRE_FONT").as_deref() != Ok("1")
+    {
+        eprintln!("SKIPPED plot check: {err}");
+        return;
+    }
+    assert!(out.status.success(), "{err}");
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains("patch") && table.contains("set"), "{table}");
+    for (name, legend) in [("error-curves", "set (mean"), ("error-curves-set", "patch")] {
+        let png = std::fs::read(plots.join(format!("{name}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name}.png is a PNG");
+        let svg = std::fs::read_to_string(plots.join(format!("{name}.svg"))).unwrap();
+        assert!(
+            svg.contains("<svg") && svg.contains(legend),
+            "{name}.svg has its legend"
+        );
+    }
+    let csv = std::fs::read_to_string(&curves).unwrap();
+    assert_eq!(
+        csv.lines().count(),
+        1 + 2 * 26,
+        "header + two curves of 26 thresholds"
+    );
+}
