@@ -259,3 +259,33 @@ pub fn node_key(
 pub fn decode_record(bytes: &[u8]) -> Result<Record, String> {
     decode(bytes)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unhex(s: &str) -> Vec<u8> {
+        (0..s.len())
+            .step_by(2)
+            .map(|i| u8::from_str_radix(&s[i..i + 2], 16).unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn the_fuzzers_out_of_memory_input_is_rejected_without_allocating() {
+        // fuzz/artifacts/checkpoint/oom-1f510c05…: a payload whose string length prefix
+        // asked bincode for 4.2 GB.
+        let bytes = unhex(
+            "53000000000000000000000000000000005300000000000000000000000000000000000000000000\
+             fcfcfcfcfcfcfcfcfcfcfcfc0000000000000000000000000000000000000000000000000000530000\
+             000000000000000000000000000000000000000000000000007a00000000000000000000000000000\
+             0000000003b59233d",
+        );
+        assert_eq!(bytes.len(), 130);
+        // Refused by the decoder's cap before any allocation (unbounded, the decoder would
+        // first allocate the 4.2 GB and then fail on the missing bytes).
+        let e = decode_record(&bytes).unwrap_err();
+        assert!(e.to_lowercase().contains("limit"), "{e}");
+        assert!(decode_checkpoint(&bytes, "eigs", 1, "k").is_err());
+    }
+}
