@@ -157,6 +157,20 @@ pub fn symmetry_maps(
     Symmetries { n_verts: n, maps }
 }
 
+/// A map fixing more than this fraction of the vertices is near the identity (which has no
+/// distortion at all), never a reflection: it is neither promoted nor accepted as a refit.
+const MAX_FIXED: f64 = 0.25;
+
+/// Fraction of the vertices `map` sends to themselves.
+fn fixed_fraction(map: &[i32]) -> f64 {
+    let fixed = map
+        .iter()
+        .enumerate()
+        .filter(|&(v, &t)| t == v as i32)
+        .count();
+    fixed as f64 / map.len().max(1) as f64
+}
+
 /// Biharmonic distortion of `map` on 200 evenly spaced vertices (unmapped ones skipped).
 fn whole_distortion(emb: &Embedding, map: &[i32]) -> f64 {
     let all: Vec<u32> = (0..map.len() as u32)
@@ -169,7 +183,8 @@ fn whole_distortion(emb: &Embedding, map: &[i32]) -> f64 {
 
 /// Refits, as a global map, the most isometric partial symmetry that is defined on every
 /// vertex, when its distortion is below `promote_ratio` × the best global candidate's; the
-/// refit becomes a global symmetry when it is more isometric than that candidate.
+/// refit becomes a global symmetry when it is more isometric than that candidate and not
+/// near the identity (at most [`MAX_FIXED`] of the vertices fixed).
 fn promote_whole_partial(
     mesh: &Mesh,
     spec: &Spectrum,
@@ -189,7 +204,11 @@ fn promote_whole_partial(
     let candidate = maps
         .iter()
         .enumerate()
-        .filter(|(_, m)| m.kind == SymmetryKind::Partial && m.map.iter().all(|&t| t >= 0))
+        .filter(|(_, m)| {
+            m.kind == SymmetryKind::Partial
+                && m.map.iter().all(|&t| t >= 0)
+                && fixed_fraction(&m.map) <= MAX_FIXED
+        })
         .map(|(i, m)| (i, whole_distortion(emb, &m.map)))
         .filter(|&(_, d)| d < opts.promote_ratio * best_global)
         .min_by(|a, b| a.1.total_cmp(&b.1));
@@ -200,19 +219,23 @@ fn promote_whole_partial(
     let map: Vec<i32> = d.map.into_iter().map(|t| t as i32).collect();
     let global_d = whole_distortion(emb, &map);
     let m = &mut maps[i];
-    let verdict = if global_d < best_global {
+    let fixed = fixed_fraction(&map);
+    let accept = global_d < best_global && fixed <= MAX_FIXED;
+    let verdict = if accept {
         "promoted to global"
     } else {
         "kept partial"
     };
     let note = format!(
         "{verdict}: a partial group defined everywhere with distortion {partial_d:.4} < \
-         {} × the global candidate's {best_global:.4}; its global refit has {global_d:.4}",
-        opts.promote_ratio
+         {} × the global candidate's {best_global:.4}; its global refit has {global_d:.4} \
+         and fixes {:.1} % of the vertices",
+        opts.promote_ratio,
+        100.0 * fixed
     );
     tracing::info!("{note}");
     m.notes.insert(0, note);
-    if global_d < best_global {
+    if accept {
         m.kind = SymmetryKind::Global;
         m.fmap = d.fmap;
         m.k = d.k;
