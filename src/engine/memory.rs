@@ -2,7 +2,7 @@
 //! `--max-memory` can hold items back instead of running the machine out of memory.
 //!
 //! The model is the default pipeline's (k = 100) measured peak resident memory: 331 MB at
-//! 52 565 vertices (tosca_hires/michael0, `trace.tsv`), about 6.5 KiB per vertex, dominated
+//! 52 565 vertices (tosca_hires/michael0, `trace.tsv`), about 5.5 KiB per vertex above the base, dominated
 //! by the eigensolver's factor and Krylov basis, the biharmonic embedding `(n, k)` and the
 //! ZoomOut blocks; plus a 48 MiB base. It scales with k, so a pipeline with a much larger k
 //! needs a proportionally smaller `--max-memory` margin.
@@ -14,7 +14,7 @@ use symflow_stages::stage::ItemSource;
 use super::exec::Item;
 
 /// Bytes per vertex of the default pipeline's peak.
-pub const BYTES_PER_VERTEX: u64 = 6656;
+pub const BYTES_PER_VERTEX: u64 = 5632;
 /// Bytes of the process before any item.
 pub const BASE_BYTES: u64 = 48 << 20;
 

@@ -179,7 +179,7 @@ fn max_memory_holds_items_back_and_runs_an_oversized_one_alone() {
     let d = scratch("memory");
     let pipe = d.join("p.ron");
     std::fs::write(&pipe, PIPE).unwrap();
-    // Three 2562-vertex spheres: about 48 MiB + 17 MB each by the model; a budget of 130 MiB
+    // Three 2562-vertex spheres: about 48 MiB + 14 MB each by the model; a budget of 130 MiB
     // holds two at a time, 10 MiB runs each alone with a warning.
     for (budget, held, alone) in [
         ("130M", true, false),
