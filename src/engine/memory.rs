@@ -6,6 +6,11 @@
 //! by the eigensolver's factor and Krylov basis, the biharmonic embedding `(n, k)` and the
 //! ZoomOut blocks; plus a 48 MiB base. It scales with k, so a pipeline with a much larger k
 //! needs a proportionally smaller `--max-memory` margin.
+//!
+//! Per stage (michael0's process RSS after each node, `trace.tsv`): load 23 MB, laplacian
+//! +32, eigs +186, wks +48, fmap +42, the rest under 1 MB. An item's stages run one after
+//! another and keep their artifacts, so the item's estimate is the sum, which is what
+//! admission reserves.
 
 use symflow_stages::mesh::peek_counts;
 use symflow_stages::shapes::builtin;
