@@ -40,6 +40,10 @@ pub struct EigsArgs {
     /// Krylov subspace dimension (0: automatic, max(2k, k + 4·block) + block).
     #[arg(long, default_value_t = 0)]
     pub subspace: usize,
+    /// Convergence tolerance: a Ritz pair counts as converged when its Krylov residual is at
+    /// most `tol · θ` (θ the shift-inverted eigenvalue).
+    #[arg(long, default_value_t = EigsOptions::default().tol)]
+    pub tol: f64,
 }
 
 /// `--mass` values.
@@ -107,6 +111,7 @@ pub fn run(args: &EigsArgs, par: faer::Par) -> anyhow::Result<()> {
         solver: args.solver.into(),
         block_size: args.block_size,
         subspace: args.subspace,
+        tol: args.tol,
         ..Default::default()
     };
     let (spectrum, stats) =

@@ -81,6 +81,7 @@ fn tosca_5k_mean_error_under_0_02_and_no_failed_shape() {
     };
     let s = scores(&data, "tosca_5k/meshes", |_| true);
     let m = mean_of(&s);
+    eprintln!("tosca_5k: mean error {m:.4} over {} meshes", s.len());
     assert!(m <= 0.020, "tosca_5k mean error {m:.4} > 0.020");
     assert!(failures(&s).is_empty(), "failed shapes: {:?}", failures(&s));
 }
@@ -94,6 +95,7 @@ fn faust_5k_no_failed_shape_and_mean_error_pinned() {
     assert!(failures(&s).is_empty(), "failed shapes: {:?}", failures(&s));
     // Target 0.020 not met yet (0.027 measured; the Python peer: 0.025 on the shapes it got right).
     let m = mean_of(&s);
+    eprintln!("faust_5k: mean error {m:.4} over {} meshes", s.len());
     assert!(
         m <= 0.030,
         "faust_5k mean error {m:.4} regressed above 0.030"

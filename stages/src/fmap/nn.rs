@@ -25,32 +25,35 @@ pub fn gather_rows(src: &[f64], n: usize, d: usize, rows: Option<&[u32]>) -> Vec
 }
 
 /// For each row of `queries` (`(q, d)` row-major), the index of the nearest row of `targets`
-/// (`(t, d)` row-major), exactly (lowest index on ties).
+/// (`(t, d)` row-major), exhaustively (lowest index on ties).
 ///
 /// One product per tile gives `‖x_j‖² − 2 x_j·q_i` for a tile of targets and a block of
 /// queries: `[x_j, ‖x_j‖²] · [−2 q_i; 1]`. Tiles are sized so the product stays in cache.
+/// The products run in single precision (twice the SIMD width of `f64`; this search is most
+/// of ZoomOut's time): the comparison is then exact up to a relative `≈ 1e-7 · ‖x‖²`, so
+/// only neighbours closer than that to a tie can swap, which changes no map measurably.
 pub fn nearest_rows(queries: &[f64], targets: &[f64], d: usize) -> Vec<u32> {
     const QB: usize = 64;
     const TB: usize = 2048;
     let t = targets.len() / d;
     let norms: Vec<f64> = targets.chunks(d).map(sq_norm).collect();
-    let xa = Mat::<f64>::from_fn(
-        t,
-        d + 1,
-        |i, j| if j < d { targets[i * d + j] } else { norms[i] },
-    );
+    let xa = Mat::<f32>::from_fn(t, d + 1, |i, j| {
+        (if j < d { targets[i * d + j] } else { norms[i] }) as f32
+    });
     let mut out = vec![0u32; queries.len() / d];
     out.par_chunks_mut(QB)
         .zip(queries.par_chunks(QB * d))
         .for_each(|(dst, qs)| {
             let b = dst.len();
-            let qa = Mat::<f64>::from_fn(
-                d + 1,
-                b,
-                |j, i| if j < d { -2.0 * qs[i * d + j] } else { 1.0 },
-            );
-            let mut g = Mat::<f64>::zeros(TB.min(t), b);
-            let mut best = vec![(f64::INFINITY, 0u32); b];
+            let qa = Mat::<f32>::from_fn(d + 1, b, |j, i| {
+                if j < d {
+                    (-2.0 * qs[i * d + j]) as f32
+                } else {
+                    1.0
+                }
+            });
+            let mut g = Mat::<f32>::zeros(TB.min(t), b);
+            let mut best = vec![(f32::INFINITY, 0u32); b];
             for t0 in (0..t).step_by(TB) {
                 let tl = TB.min(t - t0);
                 let mut gv = g.as_mut().subrows_mut(0, tl);
@@ -110,10 +113,10 @@ pub fn descend(graph: &EdgeGraph, targets: &[f64], d: usize, query: &[f64], star
 }
 
 /// The smallest entry and its first index (`(∞, 0)` when none is below ∞). Lane-wise minima
-/// over chunks of 8 (vectorizable), then one search for the first position of the minimum.
-fn argmin(col: &[f64]) -> (f64, usize) {
-    let mut lanes = [f64::INFINITY; 8];
-    let chunks = col.chunks_exact(8);
+/// over chunks of 16 (vectorizable), then one search for the first position of the minimum.
+fn argmin(col: &[f32]) -> (f32, usize) {
+    let mut lanes = [f32::INFINITY; 16];
+    let chunks = col.chunks_exact(16);
     let rest = chunks.remainder();
     for c in chunks {
         for (l, &x) in lanes.iter_mut().zip(c) {
@@ -123,7 +126,7 @@ fn argmin(col: &[f64]) -> (f64, usize) {
     let m = lanes
         .iter()
         .chain(rest)
-        .fold(f64::INFINITY, |a, &b| if b < a { b } else { a });
+        .fold(f32::INFINITY, |a, &b| if b < a { b } else { a });
     (m, col.iter().position(|&x| x == m).unwrap_or(0))
 }
 

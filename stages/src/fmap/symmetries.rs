@@ -109,8 +109,10 @@ pub fn symmetry_maps(
     let maps = votes
         .groups
         .iter()
-        .map(|g| {
-            if g.global {
+        .enumerate()
+        .map(|(i, g)| {
+            let t0 = std::time::Instant::now();
+            let out = if g.global {
                 let d = global_map(mesh, spec, emb, &mass, &g.pairs, &opts.zoomout);
                 SymmetryMap {
                     kind: SymmetryKind::Global,
@@ -149,7 +151,14 @@ pub fn symmetry_maps(
                         p.probe_distortion
                     )],
                 }
-            }
+            };
+            tracing::debug!(
+                group = i,
+                global = g.global,
+                seconds = t0.elapsed().as_secs_f64(),
+                "fmap group"
+            );
+            out
         })
         .collect();
     let mut maps: Vec<SymmetryMap> = maps;

@@ -212,6 +212,7 @@ pub fn global_map(
         starts.push(kf.min(8));
     }
     let k_sel = opts.select_at.clamp(1, kf);
+    let t0 = std::time::Instant::now();
     let runs: Vec<Candidate> = starts
         .iter()
         .map(|&k0| {
@@ -234,10 +235,20 @@ pub fn global_map(
         runs.iter().map(|r| (r.score() * 1e4).round() / 1e4).collect::<Vec<_>>(),
         starts[best]
     ));
+    tracing::debug!(
+        seconds = t0.elapsed().as_secs_f64(),
+        "zoomout selection runs"
+    );
+    let t0 = std::time::Instant::now();
     let chosen = runs.into_iter().nth(best).expect("one candidate at least");
     let k_chosen = k_sel.max(starts[best]);
     let Candidate { mut c, t_s, .. } =
         zoomout_on_samples(spec, emb, &samples, pairs, chosen.c, k_chosen, kf, step);
+    tracing::debug!(
+        seconds = t0.elapsed().as_secs_f64(),
+        "zoomout to k_final on samples"
+    );
+    let t0 = std::time::Instant::now();
     let x_all = gather_rows(phi, n, kf, None);
     // C of a dense map, reusing the rows of Φ already gathered (the fit of `fit_map`).
     let fit_all = |map: &[u32]| {
@@ -277,6 +288,7 @@ pub fn global_map(
             .collect();
         notes.push("final search by greedy descent from sample images".into());
     }
+    tracing::debug!(seconds = t0.elapsed().as_secs_f64(), "zoomout final search");
     let fixed = map
         .iter()
         .enumerate()
