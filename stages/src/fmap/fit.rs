@@ -23,6 +23,23 @@ pub fn fit_rows(a: &[f64], b: &[f64], w: &[f64], evals: &[f64], k: usize, mu: f6
     let mu_p = mu * trace / k as f64;
     let ridge = 1e-12 * trace / k as f64;
     let mut c = vec![0.0; k * k];
+    if mu_p == 0.0 {
+        // No commutativity term: one system for every column.
+        let mut lhs = g.clone();
+        for i in 0..k {
+            lhs[(i, i)] += ridge;
+        }
+        let sol = match lhs.llt(Side::Lower) {
+            Ok(f) => f.solve(&rhs),
+            Err(_) => lhs.partial_piv_lu().solve(&rhs),
+        };
+        for j in 0..k {
+            for i in 0..k {
+                c[j * k + i] = sol[(i, j)];
+            }
+        }
+        return c;
+    }
     for j in 0..k {
         let mut lhs = g.clone();
         for i in 0..k {

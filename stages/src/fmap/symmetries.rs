@@ -106,9 +106,11 @@ pub fn symmetry_maps(
     let n = spec.n_verts;
     let mass = vertex_areas(mesh);
     let graph = crate::geodesic::EdgeGraph::new(mesh);
+    // Groups are independent: mapped in parallel (each result depends on its group only).
+    use rayon::prelude::*;
     let maps = votes
         .groups
-        .iter()
+        .par_iter()
         .enumerate()
         .map(|(i, g)| {
             let t0 = std::time::Instant::now();

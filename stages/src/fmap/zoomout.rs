@@ -213,8 +213,10 @@ pub fn global_map(
     }
     let k_sel = opts.select_at.clamp(1, kf);
     let t0 = std::time::Instant::now();
+    // The starts are independent runs: in parallel (each result depends on its start only).
+    use rayon::prelude::*;
     let runs: Vec<Candidate> = starts
-        .iter()
+        .par_iter()
         .map(|&k0| {
             let c0 = fit_pairs(spec, pairs, k0, opts.mu);
             zoomout_on_samples(spec, emb, &samples, pairs, c0, k0, k_sel.max(k0), step)
@@ -267,7 +269,6 @@ pub fn global_map(
             opts.final_iterations
         ));
     } else {
-        use rayon::prelude::*;
         let graph = EdgeGraph::new(mesh);
         let label = graph.voronoi(&samples);
         let y = apply_rows(&x_all, &c, kf);
