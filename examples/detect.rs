@@ -114,6 +114,9 @@ fn main() {
             / e.diameter;
         print!("\tviol {viol:.4}\t{:?}", s0.notes);
         if let Ok(Some(gt)) = ground_truth_beside(&path) {
+            if std::env::var("GTDIST").is_ok() {
+                gt_distortion(&mesh, &s0.map, &gt.pairs, par);
+            }
             let sc = score_map(&mesh, &s0.map, &gt.pairs, &ScoreOptions::default(), par).unwrap();
             print!(
                 "\tmean {:.4} med {:.4} <0.25 {:.3}",
@@ -167,4 +170,33 @@ fn main() {
             );
         }
     }
+}
+
+/// Isometric distortion (mean |d(a_i, a_j) − d(T a_i, T a_j)| over √area, heat geodesics) of
+/// the ground-truth map and of ours on 100 evenly spaced ground-truth sources: when ours is
+/// lower, the remaining error is the gap between the intrinsic symmetry and the annotated one.
+fn gt_distortion(mesh: &symflow::stages::mesh::Mesh, map: &[i32], pairs: &[(u32, u32)], par: Par) {
+    let m = 100.min(pairs.len());
+    let pick: Vec<(u32, u32)> = (0..m).map(|i| pairs[i * pairs.len() / m]).collect();
+    let a: Vec<u32> = pick.iter().map(|p| p.0).collect();
+    let b: Vec<u32> = pick.iter().map(|p| p.1).collect();
+    let t: Vec<u32> = a.iter().map(|&v| map[v as usize].max(0) as u32).collect();
+    let heat =
+        symflow::stages::geodesic::HeatGeodesics::new(mesh, &Default::default(), par).unwrap();
+    let (fa, fb, ft) = (heat.distances(&a), heat.distances(&b), heat.distances(&t));
+    let scale = mesh.area().sqrt();
+    let dist = |f: &Vec<Vec<f64>>, img: &[u32]| {
+        let mut s = 0.0;
+        for i in 0..m {
+            for j in 0..m {
+                s += (fa[i][a[j] as usize] - f[i][img[j] as usize]).abs();
+            }
+        }
+        s / (m * m) as f64 / scale
+    };
+    print!(
+        "\tdistortion gt {:.4} ours {:.4}",
+        dist(&fb, &b),
+        dist(&ft, &t)
+    );
 }
