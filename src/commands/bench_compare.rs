@@ -126,6 +126,9 @@ pub fn run(args: &BenchCompareArgs, par: Par, threads: usize) -> anyhow::Result<
     );
     let mut csv = String::from("dataset,mesh,vertices,ours_s,ours_mean,ours_under_0.25,peer_s,peer_mean,peer_under_0.25,time_ratio\n");
     let (mut sum_ours, mut sum_peer, mut n) = (0.0, 0.0, 0usize);
+    // Per dataset, over the meshes both sides ran: [meshes, our time, peer time, our mean
+    // error, peer mean error, our failed shapes, peer failed shapes] (failed: < 99% ≤ 0.25).
+    let mut per_set: std::collections::BTreeMap<String, [f64; 7]> = Default::default();
     for mesh_path in &args.meshes {
         let name = mesh_path.display().to_string();
         let l = load_mesh(&name, &ReadOptions::default(), &CleanOptions::default())?;
@@ -199,9 +202,33 @@ pub fn run(args: &BenchCompareArgs, par: Par, threads: usize) -> anyhow::Result<
             sum_ours += ours.seconds;
             sum_peer += p.seconds;
             n += 1;
+            let failed =
+                |s: &crate::eval::Score| f64::from(u8::from(s.fraction_under(0.25) < 0.99));
+            let e = per_set.entry(dataset_of(&name)).or_default();
+            let row = [
+                1.0,
+                ours.seconds,
+                p.seconds,
+                ours.score.mean,
+                p.score.mean,
+                failed(&ours.score),
+                failed(&p.score),
+            ];
+            e.iter_mut().zip(row).for_each(|(a, b)| *a += b);
         }
         print!("{table}");
         table.clear();
+    }
+    for (set, e) in &per_set {
+        println!(
+            "{set}: {} meshes; mean error ours {:.4}, peer {:.4}; failed shapes ours {}, peer {}; time ours/peer {:.2}",
+            e[0],
+            e[3] / e[0],
+            e[4] / e[0],
+            e[5],
+            e[6],
+            e[1] / e[2]
+        );
     }
     if n > 0 {
         println!(

@@ -2,6 +2,8 @@
 //! concurrent processes, plan errors.
 
 use std::path::{Path, PathBuf};
+
+use crate::support::eigs_pipeline;
 use std::process::{Command, Output};
 
 fn symflow() -> Command {
@@ -11,10 +13,7 @@ fn symflow() -> Command {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("symflow-engine-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    crate::support::scratch("engine", name)
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
@@ -22,16 +21,6 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     std::fs::write(&p, text).unwrap();
     p
 }
-
-const PIPE: &str = r#"Pipeline(
-    version: 1,
-    nodes: [
-        (id: "mesh", kind: "load"),
-        (id: "ops", kind: "laplacian", inputs: {"mesh": "mesh.mesh"}),
-        (id: "spec", kind: "eigs", inputs: {"operators": "ops.operators"}, params: (k: 12)),
-    ],
-)
-"#;
 
 const ITEMS: &[&str] = &[
     "builtin:icosphere:3",
@@ -97,7 +86,7 @@ fn outputs(out: &Path) -> Vec<(String, Vec<u8>)> {
 #[test]
 fn second_run_is_all_hits_with_identical_outputs_and_a_param_change_reruns_only_dependents() {
     let d = scratch("resume");
-    let pipe = write(&d, "p.ron", PIPE);
+    let pipe = write(&d, "p.ron", &eigs_pipeline(12));
     let (out1, out2, out3, cache) = (d.join("o1"), d.join("o2"), d.join("o3"), d.join("cache"));
     let r = run(&pipe, &out1, &cache, &[]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -179,7 +168,7 @@ fn checkpoints(cache: &Path, kind: &str) -> Vec<PathBuf> {
 #[test]
 fn corrupt_checkpoints_are_recomputed_with_a_warning() {
     let d = scratch("corrupt");
-    let pipe = write(&d, "p.ron", PIPE);
+    let pipe = write(&d, "p.ron", &eigs_pipeline(12));
     let cache = d.join("cache");
     assert!(run(&pipe, &d.join("o1"), &cache, &[]).status.success());
     let files = checkpoints(&cache, "eigs");
@@ -211,7 +200,11 @@ fn corrupt_checkpoints_are_recomputed_with_a_warning() {
 #[test]
 fn sigkill_mid_batch_then_rerun_finishes_without_recomputing_finished_items() {
     let d = scratch("kill");
-    let pipe = write(&d, "p.ron", &PIPE.replace("(k: 12)", "(k: 60)"));
+    let pipe = write(
+        &d,
+        "p.ron",
+        &eigs_pipeline(12).replace("(k: 12)", "(k: 60)"),
+    );
     let (out, cache) = (d.join("o"), d.join("cache"));
     let items = [
         "builtin:icosphere:4",
@@ -314,7 +307,7 @@ fn walk(d: &Path) -> Vec<PathBuf> {
 #[test]
 fn two_processes_share_one_cache() {
     let d = scratch("two");
-    let pipe = write(&d, "p.ron", PIPE);
+    let pipe = write(&d, "p.ron", &eigs_pipeline(12));
     let cache = d.join("cache");
     let spawn = |out: &Path| {
         symflow()
@@ -352,7 +345,7 @@ fn two_processes_share_one_cache() {
 #[test]
 fn keep_going_reports_failures_and_exits_1() {
     let d = scratch("fail");
-    let pipe = write(&d, "p.ron", PIPE);
+    let pipe = write(&d, "p.ron", &eigs_pipeline(12));
     let bad = write(
         &d,
         "broken.off",
@@ -411,7 +404,7 @@ fn every_plan_error_names_file_line_column_and_what_to_do() {
         plan_error("Pipeline(version: 1, nodes: [", &[]).starts_with("bad.ron:1:"),
         "syntax"
     );
-    // (text replaced in PIPE, replacement, expected message)
+    // (text replaced in the pipeline, replacement, expected message)
     let edits: &[(&str, &str, &str)] = &[
         ("kind: \"eigs\"", "kind: \"eigz\"", "bad.ron:6:28: unknown stage kind `eigz` (known kinds: load, laplacian, eigs, eigs_dense, bdm, wks, hks, sample, vote, fmap, characterize)"),
         (
@@ -436,7 +429,7 @@ fn every_plan_error_names_file_line_column_and_what_to_do() {
     ];
     for (from, to, expected) in edits {
         assert_eq!(
-            plan_error(&PIPE.replace(from, to), &[]),
+            plan_error(&eigs_pipeline(12).replace(from, to), &[]),
             *expected,
             "{from} -> {to}"
         );
@@ -456,7 +449,11 @@ fn every_plan_error_names_file_line_column_and_what_to_do() {
         ),
     ];
     for (set, expected) in overrides {
-        assert_eq!(plan_error(PIPE, &["--set", set]), *expected, "--set {set}");
+        assert_eq!(
+            plan_error(&eigs_pipeline(12), &["--set", set]),
+            *expected,
+            "--set {set}"
+        );
     }
 }
 
@@ -479,7 +476,7 @@ fn cycles_are_named() {
 #[test]
 fn cache_ls_rm_and_gc_trim_the_store() {
     let d = scratch("cachecmd");
-    let pipe = write(&d, "p.ron", PIPE);
+    let pipe = write(&d, "p.ron", &eigs_pipeline(12));
     let cache = d.join("cache");
     assert!(run(&pipe, &d.join("o1"), &cache, &[]).status.success());
     let cmd = |args: &[&str]| {
@@ -519,7 +516,7 @@ fn cache_ls_rm_and_gc_trim_the_store() {
 #[test]
 fn folders_and_list_files_expand_in_a_deterministic_order_with_unique_safe_names() {
     let d = scratch("inputs");
-    let pipe = write(&d, "p.ron", &PIPE.replace("(k: 12)", "(k: 4)"));
+    let pipe = write(&d, "p.ron", &eigs_pipeline(12).replace("(k: 12)", "(k: 4)"));
     let meshes = d.join("meshes");
     std::fs::create_dir_all(meshes.join("sub")).unwrap();
     let tet = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
@@ -567,7 +564,7 @@ fn folders_and_list_files_expand_in_a_deterministic_order_with_unique_safe_names
 #[test]
 fn export_writes_artifacts_from_checkpoints() {
     let d = scratch("export");
-    let pipe = write(&d, "p.ron", PIPE);
+    let pipe = write(&d, "p.ron", &eigs_pipeline(12));
     let (out, cache) = (d.join("o"), d.join("c"));
     assert!(run(&pipe, &out, &cache, &[]).status.success());
     let export = |args: &[&str]| {
@@ -638,7 +635,11 @@ fn export_writes_artifacts_from_checkpoints() {
 #[test]
 fn ctrl_c_stops_admitting_items_and_a_rerun_completes() {
     let d = scratch("sigint");
-    let pipe = write(&d, "p.ron", &PIPE.replace("(k: 12)", "(k: 60)"));
+    let pipe = write(
+        &d,
+        "p.ron",
+        &eigs_pipeline(12).replace("(k: 12)", "(k: 60)"),
+    );
     let (out, cache) = (d.join("o"), d.join("cache"));
     let items = [
         "builtin:icosphere:4",

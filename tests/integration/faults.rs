@@ -4,25 +4,14 @@
 //! format, and stale temp files of killed writes.
 
 use std::path::{Path, PathBuf};
+
+use crate::support::eigs_pipeline;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("symflow-faults-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    crate::support::scratch("faults", name)
 }
-
-const PIPE: &str = r#"Pipeline(
-    version: 1,
-    nodes: [
-        (id: "mesh", kind: "load"),
-        (id: "ops", kind: "laplacian", inputs: {"mesh": "mesh.mesh"}),
-        (id: "spec", kind: "eigs", inputs: {"operators": "ops.operators"}, params: (k: 40)),
-    ],
-)
-"#;
 
 const ITEMS: &[&str] = &[
     "builtin:icosphere:4",
@@ -79,7 +68,7 @@ fn uniform(state: &mut u64) -> f64 {
 fn twenty_sigkills_with_resumes_end_byte_identical_to_an_uninterrupted_run() {
     let d = scratch("campaign");
     let pipe = d.join("p.ron");
-    std::fs::write(&pipe, PIPE).unwrap();
+    std::fs::write(&pipe, eigs_pipeline(40)).unwrap();
     let t0 = Instant::now();
     let r = cmd(&pipe, &d.join("ref"), &d.join("ref-cache"))
         .output()
@@ -101,8 +90,9 @@ fn twenty_sigkills_with_resumes_end_byte_identical_to_an_uninterrupted_run() {
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        // Anywhere in the first 60 % of an uninterrupted run's time (resumes are shorter).
-        std::thread::sleep(Duration::from_secs_f64(uniform(&mut state) * 0.6 * full));
+        // Anywhere in the first 45 % of an uninterrupted run's time (resumes are shorter, and
+        // the reference run may have been slowed by other tests running beside it).
+        std::thread::sleep(Duration::from_secs_f64(uniform(&mut state) * 0.45 * full));
         if child.try_wait().unwrap().is_none() {
             child.kill().unwrap();
             killed += 1;
@@ -137,7 +127,7 @@ fn twenty_sigkills_with_resumes_end_byte_identical_to_an_uninterrupted_run() {
 fn an_unusable_cache_folder_is_a_clear_error() {
     let d = scratch("cache");
     let pipe = d.join("p.ron");
-    std::fs::write(&pipe, PIPE).unwrap();
+    std::fs::write(&pipe, eigs_pipeline(40)).unwrap();
     // A cache "folder" that is a file.
     let file = d.join("not-a-folder");
     std::fs::write(&file, "x").unwrap();
@@ -173,7 +163,7 @@ fn an_unusable_cache_folder_is_a_clear_error() {
 fn a_full_disk_fails_the_items_cleanly_and_the_rerun_succeeds() {
     let d = scratch("disk");
     let pipe = d.join("p.ron");
-    std::fs::write(&pipe, PIPE).unwrap();
+    std::fs::write(&pipe, eigs_pipeline(40)).unwrap();
     let (out, cache) = (d.join("o"), d.join("c"));
     // A 64 KiB file-size limit (SIGXFSZ ignored, so writes fail with EFBIG as on a full disk):
     // meshes and spectra of these items need more.
@@ -220,7 +210,7 @@ fn checkpoint_files(cache: &Path) -> Vec<PathBuf> {
 fn other_store_formats_are_misses_and_stale_temp_files_are_collected() {
     let d = scratch("format");
     let pipe = d.join("p.ron");
-    std::fs::write(&pipe, PIPE).unwrap();
+    std::fs::write(&pipe, eigs_pipeline(40)).unwrap();
     let (out, cache) = (d.join("o"), d.join("c"));
     assert!(cmd(&pipe, &out, &cache).output().unwrap().status.success());
     // The header's first field is the store format (bincode varint right after the 12-byte

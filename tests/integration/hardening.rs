@@ -2,26 +2,15 @@
 //! size limits, and memory admission.
 
 use std::path::{Path, PathBuf};
+
+use crate::support::eigs_pipeline;
 use std::process::{Command, Output};
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("symflow-hard-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    crate::support::scratch("hard", name)
 }
 
 const TET: &str = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
-
-const PIPE: &str = r#"Pipeline(
-    version: 1,
-    nodes: [
-        (id: "mesh", kind: "load"),
-        (id: "ops", kind: "laplacian", inputs: {"mesh": "mesh.mesh"}),
-        (id: "spec", kind: "eigs", inputs: {"operators": "ops.operators"}, params: (k: 3)),
-    ],
-)
-"#;
 
 fn symflow(args: &[&std::ffi::OsStr]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_symflow"))
@@ -68,7 +57,7 @@ fn hostile_file_names_stay_inside_out_and_never_collide() {
         std::fs::write(meshes.join(n), TET).unwrap();
     }
     let pipe = d.join("p.ron");
-    std::fs::write(&pipe, PIPE).unwrap();
+    std::fs::write(&pipe, eigs_pipeline(3)).unwrap();
     let out = d.join("out");
     let o = symflow(&[
         "run".as_ref(),
@@ -126,7 +115,7 @@ fn size_limits_fail_the_item_with_the_limit_named() {
     let big = d.join("big.off");
     std::fs::write(&big, "OFF\n6000000 2 0\n0 0 0\n").unwrap();
     let pipe = d.join("p.ron");
-    std::fs::write(&pipe, PIPE).unwrap();
+    std::fs::write(&pipe, eigs_pipeline(3)).unwrap();
     for (mesh, set, want) in [
         (&m, "mesh.max_vertices=3", "max_vertices = 3"),
         (&m, "mesh.max_faces=2", "max_faces = 2"),
@@ -178,7 +167,7 @@ fn size_limits_fail_the_item_with_the_limit_named() {
 fn max_memory_holds_items_back_and_runs_an_oversized_one_alone() {
     let d = scratch("memory");
     let pipe = d.join("p.ron");
-    std::fs::write(&pipe, PIPE).unwrap();
+    std::fs::write(&pipe, eigs_pipeline(3)).unwrap();
     // Three 2562-vertex spheres: about 48 MiB + 14 MB each by the model; a budget of 130 MiB
     // holds two at a time, 10 MiB runs each alone with a warning.
     for (budget, held, alone) in [

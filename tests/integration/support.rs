@@ -126,3 +126,26 @@ pub fn assert_spectrum_contract(name: &str, ops: &Operators, s: &Spectrum) {
     }
     assert!(worst < 1e-8, "{name}: ΦᵀMΦ − I = {worst:e}");
 }
+
+/// A fresh, empty scratch folder for one test: `<tmp>/symflow-<suite>-<pid>-<name>`.
+pub fn scratch(suite: &str, name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("symflow-{suite}-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The smallest real pipeline (load → laplacian → eigs with `k` eigenpairs), as RON text.
+pub fn eigs_pipeline(k: usize) -> String {
+    format!(
+        r#"Pipeline(
+    version: 1,
+    nodes: [
+        (id: "mesh", kind: "load"),
+        (id: "ops", kind: "laplacian", inputs: {{"mesh": "mesh.mesh"}}),
+        (id: "spec", kind: "eigs", inputs: {{"operators": "ops.operators"}}, params: (k: {k})),
+    ],
+)
+"#
+    )
+}
