@@ -122,23 +122,57 @@ fn project_out_local_then_full(
     local: usize,
     par: Par,
 ) -> Mat<f64> {
+    let threads = match par {
+        Par::Seq => 1,
+        Par::Rayon(t) => t.get(),
+    };
     let q_loc = Q.subcols(local, Q.ncols() - local);
-    let mut c_loc = Mat::<f64>::zeros(q_loc.ncols(), W.ncols());
-    matmul(
-        c_loc.as_mut(),
-        Accum::Replace,
-        q_loc.transpose(),
-        W.rb(),
-        1.0,
-        par,
-    );
-    matmul(W.rb_mut(), Accum::Add, q_loc, c_loc.as_ref(), -1.0, par);
-    let mut h = Mat::<f64>::zeros(Q.ncols(), W.ncols());
-    matmul(h.as_mut(), Accum::Replace, Q.transpose(), W.rb(), 1.0, par);
-    matmul(W.rb_mut(), Accum::Add, Q, h.as_ref(), -1.0, par);
+    let c_loc = rows_split_tn(q_loc, W.rb(), threads);
+    rows_split_sub(q_loc, W.rb_mut(), c_loc.as_ref(), threads);
+    let mut h = rows_split_tn(Q, W.rb(), threads);
+    rows_split_sub(Q, W.rb_mut(), h.as_ref(), threads);
     let mut h_loc = h.as_mut().subrows_mut(local, Q.ncols() - local);
     h_loc += &c_loc;
     h
+}
+
+/// `Qᵀ W` (`(q, b)`) with the rows of `Q` and `W` split into `threads` contiguous ranges, each
+/// range's partial product on its own thread.
+fn rows_split_tn(Q: MatRef<'_, f64>, W: MatRef<'_, f64>, threads: usize) -> Mat<f64> {
+    let n = Q.nrows();
+    if threads > 1 && n >= 2 * FUSE_ROWS {
+        let half = (n / 2) / FUSE_ROWS * FUSE_ROWS;
+        let (a, b) = rayon::join(
+            || rows_split_tn(Q.subrows(0, half), W.subrows(0, half), threads / 2),
+            || {
+                rows_split_tn(
+                    Q.subrows(half, n - half),
+                    W.subrows(half, n - half),
+                    threads - threads / 2,
+                )
+            },
+        );
+        return a + b;
+    }
+    let mut c = Mat::<f64>::zeros(Q.ncols(), W.ncols());
+    matmul(c.as_mut(), Accum::Replace, Q.transpose(), W, 1.0, Par::Seq);
+    c
+}
+
+/// `W ← W − Q c` with the rows split into `threads` contiguous ranges.
+fn rows_split_sub(Q: MatRef<'_, f64>, W: MatMut<'_, f64>, c: MatRef<'_, f64>, threads: usize) {
+    let n = Q.nrows();
+    if threads > 1 && n >= 2 * FUSE_ROWS {
+        let half = (n / 2) / FUSE_ROWS * FUSE_ROWS;
+        let (q_top, q_bot) = Q.split_at_row(half);
+        let (w_top, w_bot) = W.split_at_row_mut(half);
+        rayon::join(
+            || rows_split_sub(q_top, w_top, c, threads / 2),
+            || rows_split_sub(q_bot, w_bot, c, threads - threads / 2),
+        );
+        return;
+    }
+    matmul(W, Accum::Add, Q, c, -1.0, Par::Seq);
 }
 
 /// For each row chunk: `W_r −= Q_r c1`, then `c2 += Q_rᵀ W_r`; returns `c2`. Splits the rows
@@ -184,19 +218,26 @@ fn fused_update_and_product(
 /// Cholesky QR, twice (CholQR2): `W ← W R⁻¹` with `RᵀR = WᵀW`, which is BLAS-3 and reads `W`
 /// a few times. Returns `None` (leaving `W` untouched) when `W` is numerically rank deficient
 /// relative to `reference` (then the Gram–Schmidt path with replacement directions is taken).
-fn cholesky_qr2(W: MatMut<'_, f64>, reference: &[f64], par: Par) -> Option<Mat<f64>> {
-    let b = W.ncols();
-    let mut Wc = W.to_owned();
+///
+/// `W` is skinny (`(n, b)`, `b` the block size), so every product here runs sequentially
+/// (at `b = 8` a parallel split cost more than it saved: 0.042 against 0.025 s over a
+/// 12.5k-vertex solve), and `R⁻¹` (`(b, b)`, upper triangular) is formed explicitly so each
+/// pass is one `(n, b)·(b, b)` product rather than a triangular solve along the rows of `Wᵀ`.
+fn cholesky_qr2(W: MatMut<'_, f64>, reference: &[f64]) -> Option<Mat<f64>> {
+    let (n, b) = (W.nrows(), W.ncols());
+    let mut W = W;
+    let mut work = Mat::<f64>::zeros(n, b);
     let mut R_total = Mat::<f64>::identity(b, b);
     for pass in 0..2 {
+        let src = if pass == 0 { W.rb() } else { work.as_ref() };
         let mut G = Mat::<f64>::zeros(b, b);
         matmul(
             G.as_mut(),
             Accum::Replace,
-            Wc.transpose(),
-            Wc.as_ref(),
+            src.transpose(),
+            src,
             1.0,
-            par,
+            Par::Seq,
         );
         let llt = G.llt(Side::Lower).ok()?;
         let Rt = llt.L(); // G = Rᵀ R with R = Lᵀ
@@ -211,12 +252,23 @@ fn cholesky_qr2(W: MatMut<'_, f64>, reference: &[f64], par: Par) -> Option<Mat<f
                 }
             }
         }
-        // Wc ← Wc R⁻¹ with R = Lᵀ, i.e. solve L Wc_newᵀ = Wcᵀ.
+        // R⁻¹ = (Lᵀ)⁻¹ = (L⁻¹)ᵀ: solve L X = I, then transpose.
+        let mut l_inv = Mat::<f64>::identity(b, b);
         faer::linalg::triangular_solve::solve_lower_triangular_in_place(
             Rt,
-            Wc.as_mut().transpose_mut(),
-            par,
+            l_inv.as_mut(),
+            Par::Seq,
         );
+        let mut next = Mat::<f64>::zeros(n, b);
+        matmul(
+            next.as_mut(),
+            Accum::Replace,
+            src,
+            l_inv.transpose(),
+            1.0,
+            Par::Seq,
+        );
+        work = next;
         let mut Rn = Mat::<f64>::zeros(b, b);
         matmul(
             Rn.as_mut(),
@@ -228,8 +280,7 @@ fn cholesky_qr2(W: MatMut<'_, f64>, reference: &[f64], par: Par) -> Option<Mat<f
         );
         R_total = Rn;
     }
-    let mut W = W;
-    W.copy_from(&Wc);
+    W.copy_from(&work);
     Some(R_total)
 }
 
@@ -279,6 +330,48 @@ fn orthonormalize_block(
     R
 }
 
+/// Thick-restart rotation `V[:, nlock..nlock+ka] ← V[:, nlock..nlock+na] · S[:, ..ka]` in row
+/// chunks that stay in cache (the result overwrites its own input, so each chunk goes through
+/// a buffer), the rows split over `threads`.
+fn rotate_rows(
+    V: MatMut<'_, f64>,
+    S: MatRef<'_, f64>,
+    nlock: usize,
+    na: usize,
+    ka: usize,
+    threads: usize,
+) {
+    const CHUNK: usize = 4096;
+    let n = V.nrows();
+    if threads > 1 && n >= 2 * FUSE_ROWS {
+        let half = (n / 2) / FUSE_ROWS * FUSE_ROWS;
+        let (top, bot) = V.split_at_row_mut(half);
+        rayon::join(
+            || rotate_rows(top, S, nlock, na, ka, threads / 2),
+            || rotate_rows(bot, S, nlock, na, ka, threads - threads / 2),
+        );
+        return;
+    }
+    let mut V = V;
+    let mut tmp = Mat::<f64>::zeros(CHUNK.min(n), ka);
+    let mut r0 = 0;
+    while r0 < n {
+        let rows = CHUNK.min(n - r0);
+        matmul(
+            tmp.as_mut().subrows_mut(0, rows),
+            Accum::Replace,
+            V.rb().submatrix(r0, nlock, rows, na),
+            S.subcols(0, ka),
+            1.0,
+            Par::Seq,
+        );
+        V.rb_mut()
+            .submatrix_mut(r0, nlock, rows, ka)
+            .copy_from(tmp.subrows(0, rows));
+        r0 += rows;
+    }
+}
+
 /// Ritz vectors kept at a thick restart of a subspace of `mm` columns (more than `k`, to keep
 /// the convergence rate; at most `mm − block` so every cycle expands).
 pub fn restart_keep(k: usize, mm: usize, block: usize) -> usize {
@@ -291,6 +384,10 @@ pub(crate) fn krylov_schur(op: &mut dyn FnMut(MatMut<'_, f64>), p: &KrylovParams
     let m = p.subspace;
     debug_assert!(m + b <= n && m >= k + b);
     let mut rng = SplitMix(p.seed);
+    let threads = match p.par {
+        Par::Seq => 1,
+        Par::Rayon(t) => t.get(),
+    };
     let mut V = Mat::<f64>::zeros(n, m + b);
     let mut H = Mat::<f64>::zeros(m + b, m);
     for c in 0..b {
@@ -338,7 +435,7 @@ pub(crate) fn krylov_schur(op: &mut dyn FnMut(MatMut<'_, f64>), p: &KrylovParams
             H.submatrix_mut(0, j, jb, b).copy_from(&h);
             phase[1] += t.elapsed().as_secs_f64();
             let t = tick();
-            let R = match cholesky_qr2(W.as_mut(), &reference, p.par) {
+            let R = match cholesky_qr2(W.as_mut(), &reference) {
                 Some(R) => R,
                 None => {
                     orthonormalize_block(V.subcols(0, jb), W.as_mut(), &reference, &mut rng, p.par)
@@ -421,23 +518,7 @@ pub(crate) fn krylov_schur(op: &mut dyn FnMut(MatMut<'_, f64>), p: &KrylovParams
         // Thick restart: keep Ritz vectors beyond k, to keep the convergence rate.
         let keep = restart_keep(k, mm, b);
         let ka = keep - nlock;
-        let chunk = 4096;
-        let mut tmp = Mat::<f64>::zeros(chunk.min(n), ka);
-        let mut r0 = 0;
-        while r0 < n {
-            let rows = chunk.min(n - r0);
-            matmul(
-                tmp.as_mut().subrows_mut(0, rows),
-                Accum::Replace,
-                V.submatrix(r0, nlock, rows, na),
-                S.subcols(0, ka),
-                1.0,
-                p.par,
-            );
-            V.submatrix_mut(r0, nlock, rows, ka)
-                .copy_from(tmp.subrows(0, rows));
-            r0 += rows;
-        }
+        rotate_rows(V.as_mut(), S.as_ref(), nlock, na, ka, threads);
         let last = V.subcols(mm, b).to_owned();
         V.subcols_mut(keep, b).copy_from(&last);
         H.fill(0.0);
