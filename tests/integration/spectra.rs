@@ -213,3 +213,30 @@ fn invalid_parameters_are_rejected() {
         }
     }
 }
+
+#[test]
+fn two_threads_keep_the_contract_and_the_eigenvalues_of_one() {
+    // The threaded paths (Gram–Schmidt, CholQR2 and the restart rotation split by rows, the
+    // solves split by columns) are only taken with more than one thread and 2·256 rows.
+    let ops = ops(&icosphere(4), true); // 2562 vertices
+    let run = |par| {
+        eigs(
+            &ops,
+            &EigsOptions {
+                k: 40,
+                ..Default::default()
+            },
+            par,
+        )
+        .unwrap()
+    };
+    let (one, two) = (run(faer::Par::Seq), run(faer::Par::rayon(2)));
+    assert_spectrum_contract("two threads", &ops, &two);
+    let d = max_rel_diff(&two.evals, &one.evals);
+    assert!(
+        d < 1e-10,
+        "eigenvalues differ by {d:e} between 1 and 2 threads"
+    );
+    let again = run(faer::Par::rayon(2));
+    assert_eq!(two.evals, again.evals, "2 threads are deterministic");
+}
