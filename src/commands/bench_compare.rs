@@ -126,9 +126,7 @@ pub fn run(args: &BenchCompareArgs, par: Par, threads: usize) -> anyhow::Result<
     );
     let mut csv = String::from("dataset,mesh,vertices,ours_s,ours_mean,ours_under_0.25,peer_s,peer_mean,peer_under_0.25,time_ratio\n");
     let (mut sum_ours, mut sum_peer, mut n) = (0.0, 0.0, 0usize);
-    // Per dataset, over the meshes both sides ran: [meshes, our time, peer time, our mean
-    // error, peer mean error, our failed shapes, peer failed shapes] (failed: < 99% ≤ 0.25).
-    let mut per_set: std::collections::BTreeMap<String, [f64; 7]> = Default::default();
+    let mut per_set: std::collections::BTreeMap<String, SetTotals> = Default::default();
     for mesh_path in &args.meshes {
         let name = mesh_path.display().to_string();
         let l = load_mesh(&name, &ReadOptions::default(), &CleanOptions::default())?;
@@ -202,32 +200,26 @@ pub fn run(args: &BenchCompareArgs, par: Par, threads: usize) -> anyhow::Result<
             sum_ours += ours.seconds;
             sum_peer += p.seconds;
             n += 1;
-            let failed =
-                |s: &crate::eval::Score| f64::from(u8::from(s.fraction_under(0.25) < 0.99));
-            let e = per_set.entry(dataset_of(&name)).or_default();
-            let row = [
-                1.0,
+            per_set.entry(dataset_of(&name)).or_default().add(
                 ours.seconds,
+                &ours.score,
                 p.seconds,
-                ours.score.mean,
-                p.score.mean,
-                failed(&ours.score),
-                failed(&p.score),
-            ];
-            e.iter_mut().zip(row).for_each(|(a, b)| *a += b);
+                &p.score,
+            );
         }
         print!("{table}");
         table.clear();
     }
-    for (set, e) in &per_set {
+    for (set, t) in &per_set {
+        let m = f64::from(t.meshes);
         println!(
             "{set}: {} meshes; mean error ours {:.4}, peer {:.4}; failed shapes ours {}, peer {}; time ours/peer {:.2}",
-            e[0],
-            e[3] / e[0],
-            e[4] / e[0],
-            e[5],
-            e[6],
-            e[1] / e[2]
+            t.meshes,
+            t.ours_error / m,
+            t.peer_error / m,
+            t.ours_failed,
+            t.peer_failed,
+            t.ours_s / t.peer_s
         );
     }
     if n > 0 {
@@ -240,4 +232,35 @@ pub fn run(args: &BenchCompareArgs, par: Par, threads: usize) -> anyhow::Result<
         std::fs::write(p, csv).with_context(|| format!("cannot write {}", p.display()))?;
     }
     Ok(())
+}
+
+/// One dataset's sums over the meshes both sides ran (failed: < 99% of pairs ≤ 0.25).
+#[derive(Default)]
+struct SetTotals {
+    meshes: u32,
+    ours_s: f64,
+    peer_s: f64,
+    ours_error: f64,
+    peer_error: f64,
+    ours_failed: u32,
+    peer_failed: u32,
+}
+
+impl SetTotals {
+    fn add(
+        &mut self,
+        ours_s: f64,
+        ours: &crate::eval::Score,
+        peer_s: f64,
+        peer: &crate::eval::Score,
+    ) {
+        let failed = |s: &crate::eval::Score| u32::from(s.fraction_under(0.25) < 0.99);
+        self.meshes += 1;
+        self.ours_s += ours_s;
+        self.peer_s += peer_s;
+        self.ours_error += ours.mean;
+        self.peer_error += peer.mean;
+        self.ours_failed += failed(ours);
+        self.peer_failed += failed(peer);
+    }
 }

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::support::eigs_pipeline;
+use crate::support::{eigs_pipeline, item_outputs};
 use std::process::{Command, Output};
 
 fn symflow() -> Command {
@@ -65,24 +65,6 @@ fn count(rows: &[(String, String, String)], node: &str, status: &str) -> usize {
         .count()
 }
 
-fn outputs(out: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v = Vec::new();
-    for item in std::fs::read_dir(out).unwrap() {
-        let item = item.unwrap().path();
-        if item.is_dir() {
-            for f in std::fs::read_dir(&item).unwrap() {
-                let f = f.unwrap().path();
-                v.push((
-                    f.strip_prefix(out).unwrap().display().to_string(),
-                    std::fs::read(&f).unwrap(),
-                ));
-            }
-        }
-    }
-    v.sort();
-    v
-}
-
 #[test]
 fn second_run_is_all_hits_with_identical_outputs_and_a_param_change_reruns_only_dependents() {
     let d = scratch("resume");
@@ -99,7 +81,7 @@ fn second_run_is_all_hits_with_identical_outputs_and_a_param_change_reruns_only_
     assert!(r.status.success());
     let s2 = statuses(&out2);
     assert_eq!(s2.iter().filter(|r| r.2 == "cached").count(), 9, "{s2:?}");
-    assert_eq!(outputs(&out1), outputs(&out2));
+    assert_eq!(item_outputs(&out1), item_outputs(&out2));
     // Swap one parameter: only `spec` recomputes.
     let r = run(&pipe, &out3, &cache, &["--set", "spec.k=10"]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -194,7 +176,7 @@ fn corrupt_checkpoints_are_recomputed_with_a_warning() {
         (2, 1),
         "{s:?}"
     );
-    assert_eq!(outputs(&d.join("o1")), outputs(&d.join("o2")));
+    assert_eq!(item_outputs(&d.join("o1")), item_outputs(&d.join("o2")));
 }
 
 #[test]
@@ -330,7 +312,7 @@ fn two_processes_share_one_cache() {
         String::from_utf8_lossy(&ra.stderr),
         String::from_utf8_lossy(&rb.stderr)
     );
-    assert_eq!(outputs(&d.join("a")), outputs(&d.join("b")));
+    assert_eq!(item_outputs(&d.join("a")), item_outputs(&d.join("b")));
     let r = run(&pipe, &d.join("c"), &cache, &[]);
     assert!(r.status.success());
     assert_eq!(

@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::support::eigs_pipeline;
+use crate::support::{eigs_pipeline, item_outputs};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
@@ -36,25 +36,6 @@ fn cmd(pipe: &Path, out: &Path, cache: &Path) -> Command {
     c
 }
 
-/// Every output file of a run folder but the run's own logs (which hold timings).
-fn outputs(out: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut v = Vec::new();
-    for item in std::fs::read_dir(out).unwrap() {
-        let item = item.unwrap().path();
-        if item.is_dir() {
-            for f in std::fs::read_dir(&item).unwrap() {
-                let f = f.unwrap().path();
-                v.push((
-                    f.strip_prefix(out).unwrap().to_path_buf(),
-                    std::fs::read(&f).unwrap(),
-                ));
-            }
-        }
-    }
-    v.sort();
-    v
-}
-
 /// A deterministic pseudo-random sequence in [0, 1) (splitmix64).
 fn uniform(state: &mut u64) -> f64 {
     *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -74,7 +55,7 @@ fn twenty_sigkills_with_resumes_end_byte_identical_to_an_uninterrupted_run() {
         .output()
         .unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let reference = outputs(&d.join("ref"));
+    let reference = item_outputs(&d.join("ref"));
     let full = t0.elapsed().as_secs_f64();
     assert_eq!(
         reference.len(),
@@ -117,7 +98,7 @@ fn twenty_sigkills_with_resumes_end_byte_identical_to_an_uninterrupted_run() {
         "an invalid checkpoint was met:\n{err}"
     );
     assert_eq!(
-        outputs(&out),
+        item_outputs(&out),
         reference,
         "outputs differ from the uninterrupted run"
     );
@@ -187,7 +168,7 @@ fn a_full_disk_fails_the_items_cleanly_and_the_rerun_succeeds() {
     assert!(!err.contains("panicked"), "{err}");
     let r = cmd(&pipe, &out, &cache).output().unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    assert_eq!(outputs(&out).len(), ITEMS.len());
+    assert_eq!(item_outputs(&out).len(), ITEMS.len());
 }
 
 fn checkpoint_files(cache: &Path) -> Vec<PathBuf> {

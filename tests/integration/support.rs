@@ -149,3 +149,23 @@ pub fn eigs_pipeline(k: usize) -> String {
 "#
     )
 }
+
+/// Every file in the item folders of a run's output (not the run's own `run.json` and
+/// `trace.tsv`, which hold timings), as (path under `out`, bytes), sorted.
+pub fn item_outputs(out: &std::path::Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut v = Vec::new();
+    for item in std::fs::read_dir(out).unwrap() {
+        let item = item.unwrap().path();
+        if item.is_dir() {
+            for f in std::fs::read_dir(&item).unwrap() {
+                let f = f.unwrap().path();
+                v.push((
+                    f.strip_prefix(out).unwrap().to_path_buf(),
+                    std::fs::read(&f).unwrap(),
+                ));
+            }
+        }
+    }
+    v.sort();
+    v
+}

@@ -93,6 +93,20 @@ fn subtract_projection(W: MatMut<'_, f64>, i: usize, c: usize) -> f64 {
 /// stays in L2 cache between its two uses.
 const FUSE_ROWS: usize = 256;
 
+/// Threads a `Par` allows.
+fn threads_of(par: Par) -> usize {
+    match par {
+        Par::Seq => 1,
+        Par::Rayon(t) => t.get(),
+    }
+}
+
+/// Where the row-split kernels below cut `n` rows in two (a multiple of `FUSE_ROWS`), or
+/// `None` when one thread, or too few rows, makes a split not worth it.
+fn row_half(n: usize, threads: usize) -> Option<usize> {
+    (threads > 1 && n >= 2 * FUSE_ROWS).then(|| (n / 2) / FUSE_ROWS * FUSE_ROWS)
+}
+
 /// `W ← W − Q (Qᵀ W)` twice (classical Gram–Schmidt with reorthogonalization); returns the
 /// accumulated coefficients `(q, c)`.
 ///
@@ -102,10 +116,7 @@ const FUSE_ROWS: usize = 256;
 fn project_out(Q: MatRef<'_, f64>, mut W: MatMut<'_, f64>, par: Par) -> Mat<f64> {
     let mut c1 = Mat::<f64>::zeros(Q.ncols(), W.ncols());
     matmul(c1.as_mut(), Accum::Replace, Q.transpose(), W.rb(), 1.0, par);
-    let threads = match par {
-        Par::Seq => 1,
-        Par::Rayon(t) => t.get(),
-    };
+    let threads = threads_of(par);
     let c2 = fused_update_and_product(Q, W.rb_mut(), c1.as_ref(), threads);
     matmul(W.rb_mut(), Accum::Add, Q, c2.as_ref(), -1.0, par);
     c1 + c2
@@ -122,10 +133,7 @@ fn project_out_local_then_full(
     local: usize,
     par: Par,
 ) -> Mat<f64> {
-    let threads = match par {
-        Par::Seq => 1,
-        Par::Rayon(t) => t.get(),
-    };
+    let threads = threads_of(par);
     let q_loc = Q.subcols(local, Q.ncols() - local);
     let c_loc = rows_split_tn(q_loc, W.rb(), threads);
     rows_split_sub(q_loc, W.rb_mut(), c_loc.as_ref(), threads);
@@ -140,8 +148,7 @@ fn project_out_local_then_full(
 /// range's partial product on its own thread.
 fn rows_split_tn(Q: MatRef<'_, f64>, W: MatRef<'_, f64>, threads: usize) -> Mat<f64> {
     let n = Q.nrows();
-    if threads > 1 && n >= 2 * FUSE_ROWS {
-        let half = (n / 2) / FUSE_ROWS * FUSE_ROWS;
+    if let Some(half) = row_half(n, threads) {
         let (a, b) = rayon::join(
             || rows_split_tn(Q.subrows(0, half), W.subrows(0, half), threads / 2),
             || {
@@ -162,8 +169,7 @@ fn rows_split_tn(Q: MatRef<'_, f64>, W: MatRef<'_, f64>, threads: usize) -> Mat<
 /// `W ← W − Q c` with the rows split into `threads` contiguous ranges.
 fn rows_split_sub(Q: MatRef<'_, f64>, W: MatMut<'_, f64>, c: MatRef<'_, f64>, threads: usize) {
     let n = Q.nrows();
-    if threads > 1 && n >= 2 * FUSE_ROWS {
-        let half = (n / 2) / FUSE_ROWS * FUSE_ROWS;
+    if let Some(half) = row_half(n, threads) {
         let (q_top, q_bot) = Q.split_at_row(half);
         let (w_top, w_bot) = W.split_at_row_mut(half);
         rayon::join(
@@ -184,8 +190,7 @@ fn fused_update_and_product(
     threads: usize,
 ) -> Mat<f64> {
     let n = Q.nrows();
-    if threads > 1 && n >= 2 * FUSE_ROWS {
-        let half = (n / 2) / FUSE_ROWS * FUSE_ROWS;
+    if let Some(half) = row_half(n, threads) {
         let (q_top, q_bot) = Q.split_at_row(half);
         let (w_top, w_bot) = W.split_at_row_mut(half);
         let (a, b) = rayon::join(
@@ -226,10 +231,11 @@ fn fused_update_and_product(
 fn cholesky_qr2(W: MatMut<'_, f64>, reference: &[f64]) -> Option<Mat<f64>> {
     let (n, b) = (W.nrows(), W.ncols());
     let mut W = W;
-    let mut work = Mat::<f64>::zeros(n, b);
+    // The current iterate: `W` itself before the first pass.
+    let mut work: Option<Mat<f64>> = None;
     let mut R_total = Mat::<f64>::identity(b, b);
     for pass in 0..2 {
-        let src = if pass == 0 { W.rb() } else { work.as_ref() };
+        let src = work.as_ref().map_or(W.rb(), Mat::as_ref);
         let mut G = Mat::<f64>::zeros(b, b);
         matmul(
             G.as_mut(),
@@ -268,7 +274,7 @@ fn cholesky_qr2(W: MatMut<'_, f64>, reference: &[f64]) -> Option<Mat<f64>> {
             1.0,
             Par::Seq,
         );
-        work = next;
+        work = Some(next);
         let mut Rn = Mat::<f64>::zeros(b, b);
         matmul(
             Rn.as_mut(),
@@ -280,7 +286,7 @@ fn cholesky_qr2(W: MatMut<'_, f64>, reference: &[f64]) -> Option<Mat<f64>> {
         );
         R_total = Rn;
     }
-    W.copy_from(&work);
+    W.copy_from(work.as_ref().expect("two passes ran"));
     Some(R_total)
 }
 
@@ -343,8 +349,7 @@ fn rotate_rows(
 ) {
     const CHUNK: usize = 4096;
     let n = V.nrows();
-    if threads > 1 && n >= 2 * FUSE_ROWS {
-        let half = (n / 2) / FUSE_ROWS * FUSE_ROWS;
+    if let Some(half) = row_half(n, threads) {
         let (top, bot) = V.split_at_row_mut(half);
         rayon::join(
             || rotate_rows(top, S, nlock, na, ka, threads / 2),
@@ -384,10 +389,7 @@ pub(crate) fn krylov_schur(op: &mut dyn FnMut(MatMut<'_, f64>), p: &KrylovParams
     let m = p.subspace;
     debug_assert!(m + b <= n && m >= k + b);
     let mut rng = SplitMix(p.seed);
-    let threads = match p.par {
-        Par::Seq => 1,
-        Par::Rayon(t) => t.get(),
-    };
+    let threads = threads_of(p.par);
     let mut V = Mat::<f64>::zeros(n, m + b);
     let mut H = Mat::<f64>::zeros(m + b, m);
     for c in 0..b {

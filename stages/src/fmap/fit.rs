@@ -29,10 +29,7 @@ pub fn fit_rows(a: &[f64], b: &[f64], w: &[f64], evals: &[f64], k: usize, mu: f6
         for i in 0..k {
             lhs[(i, i)] += ridge;
         }
-        let sol = match lhs.llt(Side::Lower) {
-            Ok(f) => f.solve(&rhs),
-            Err(_) => lhs.partial_piv_lu().solve(&rhs),
-        };
+        let sol = solve_spd(&lhs, &rhs);
         for j in 0..k {
             for i in 0..k {
                 c[j * k + i] = sol[(i, j)];
@@ -47,15 +44,20 @@ pub fn fit_rows(a: &[f64], b: &[f64], w: &[f64], evals: &[f64], k: usize, mu: f6
             lhs[(i, i)] += mu_p * dl * dl + ridge;
         }
         let col = Mat::<f64>::from_fn(k, 1, |i, _| rhs[(i, j)]);
-        let sol = match lhs.llt(Side::Lower) {
-            Ok(f) => f.solve(&col),
-            Err(_) => lhs.partial_piv_lu().solve(&col),
-        };
+        let sol = solve_spd(&lhs, &col);
         for i in 0..k {
             c[j * k + i] = sol[(i, 0)];
         }
     }
     c
+}
+
+/// `lhs⁻¹ rhs` by Cholesky, or by LU when `lhs` is not numerically positive definite.
+fn solve_spd(lhs: &Mat<f64>, rhs: &Mat<f64>) -> Mat<f64> {
+    match lhs.llt(Side::Lower) {
+        Ok(f) => f.solve(rhs),
+        Err(_) => lhs.partial_piv_lu().solve(rhs),
+    }
 }
 
 /// `C` of a point map on `rows` (all vertices when `None`) at size `k`: `a = Φ[rows]`,
