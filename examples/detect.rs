@@ -2,7 +2,12 @@
 //! symmetry 0 against the shared ground truth, with each stage's time.
 //! `cargo run --release --example detect -- ../shared/data MESH...`
 //! Overrides for experiments (environment): NS (n_sample), KI, KF, MU, STEP, FI (ZoomOut),
-//! SA (selection size), ZS (ZoomOut samples), LR (vote link radius), MAXS (max symmetries), GONLY (global symmetry only).
+//! SA (selection size), ZS (ZoomOut samples), KR (dense iterations' size), ORTH (0: no
+//! orthogonal projection), LR (vote link radius), MAXS (max symmetries), EK (eigenpairs),
+//! GONLY (global symmetry only). Diagnostics: GTDIST (ground truth's distortion beside ours),
+//! ERRS (error quantiles, heat vs Dijkstra scorer), ORACLE (the ground truth fitted as a
+//! size-k functional map, scored before and after 5 orthogonal dense iterations: the floor
+//! of band-limited maps and where ZoomOut drifts from the annotated map).
 
 use std::path::PathBuf;
 
@@ -40,11 +45,20 @@ fn options() -> DetectOptions {
     if let Some(x) = env("FI") {
         z.final_iterations = x as usize;
     }
+    if let Some(x) = env("KR") {
+        z.k_refine = x as usize;
+    }
+    if let Some(x) = env("ORTH") {
+        z.orthogonal = x != 0.0;
+    }
     if let Some(x) = env("LR") {
         o.vote.link_radius = x;
     }
     if let Some(x) = env("MAXS") {
         o.vote.max_symmetries = x as usize;
+    }
+    if let Some(x) = env("EK") {
+        o.eigs.k = x as usize;
     }
     if env("GONLY").is_some() {
         o.vote.max_symmetries = 1;
@@ -116,6 +130,12 @@ fn main() {
         if let Ok(Some(gt)) = ground_truth_beside(&path) {
             if std::env::var("GTDIST").is_ok() {
                 gt_distortion(&mesh, &s0.map, &gt.pairs, par);
+            }
+            if std::env::var("ORACLE").is_ok() {
+                oracle(&mesh, &d.spectrum, &gt.pairs, par);
+            }
+            if std::env::var("ERRS").is_ok() {
+                err_check(&mesh, &s0.map, &gt.pairs, par);
             }
             let sc = score_map(&mesh, &s0.map, &gt.pairs, &ScoreOptions::default(), par).unwrap();
             print!(
@@ -199,4 +219,98 @@ fn gt_distortion(mesh: &symflow::stages::mesh::Mesh, map: &[i32], pairs: &[(u32,
         dist(&fb, &b),
         dist(&ft, &t)
     );
+}
+
+/// Error quantiles of `map` on up to 1000 pairs, scored by the heat method and by Dijkstra
+/// (an upper bound), with the fraction of exact hits and the mean edge length (over √area).
+fn err_check(mesh: &symflow::stages::mesh::Mesh, map: &[i32], pairs: &[(u32, u32)], par: Par) {
+    use symflow::stages::geodesic::{dijkstra, EdgeGraph};
+    let m = 1000.min(pairs.len());
+    let pick: Vec<(u32, u32)> = (0..m).map(|i| pairs[i * pairs.len() / m]).collect();
+    let b: Vec<u32> = pick.iter().map(|p| p.1).collect();
+    let heat =
+        symflow::stages::geodesic::HeatGeodesics::new(mesh, &Default::default(), par).unwrap();
+    let fh = heat.distances(&b);
+    let g = EdgeGraph::new(mesh);
+    let scale = mesh.area().sqrt();
+    let mut eh = Vec::new();
+    let mut ed = Vec::new();
+    for (i, &(a, bb)) in pick.iter().enumerate() {
+        let t = map[a as usize] as usize;
+        eh.push(fh[i][t] / scale);
+        ed.push(dijkstra(&g, &[bb])[t] / scale);
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+
+    let mut s = eh.clone();
+    s.sort_by(f64::total_cmp);
+    let q = |f: f64| s[((s.len() - 1) as f64 * f) as usize];
+    let zero = eh.iter().filter(|&&e| e < 1e-9).count() as f64 / m as f64;
+    let big: f64 = eh.iter().filter(|&&e| e > 0.05).sum::<f64>() / m as f64;
+    let hb: f64 = fh
+        .iter()
+        .enumerate()
+        .map(|(i, f)| f[b[i] as usize])
+        .sum::<f64>()
+        / m as f64
+        / scale;
+    let edge = {
+        let mut t = 0.0;
+        let mut c = 0;
+        for f in &mesh.faces {
+            for k in 0..3 {
+                let (p, q2) = (
+                    mesh.positions[f[k] as usize],
+                    mesh.positions[f[(k + 1) % 3] as usize],
+                );
+                t += ((p[0] - q2[0]).powi(2) + (p[1] - q2[1]).powi(2) + (p[2] - q2[2]).powi(2))
+                    .sqrt();
+                c += 1;
+            }
+        }
+        t / c as f64 / scale
+    };
+    print!("\theat {:.4} dijk {:.4} exact-hit {:.3} p50 {:.4} p90 {:.4} p99 {:.4} from>0.05 {:.4} h(b,b) {:.5} edge {:.4}",
+        mean(&eh), mean(&ed), zero, q(0.5), q(0.9), q(0.99), big, hb, edge);
+}
+
+/// Band-limited ground truth: `C` fitted to the ground-truth pairs (both ways) at several k,
+/// its nearest-neighbour map scored, then 5 orthogonal dense iterations from there.
+fn oracle(
+    mesh: &symflow::stages::mesh::Mesh,
+    spec: &symflow::stages::eigs::Spectrum,
+    pairs: &[(u32, u32)],
+    par: Par,
+) {
+    use symflow::stages::fmap::{
+        apply_rows, fit_rows, gather_rows, nearest_orthogonal, nearest_rows, vertex_areas,
+    };
+    let n = spec.n_verts;
+    let sc = symflow::eval::Scorer::new(mesh, pairs, &[], &ScoreOptions::default(), par).unwrap();
+    let mass = vertex_areas(mesh);
+    let kmax = spec.k;
+    for k in [30usize, 60, 100, 150, 200]
+        .into_iter()
+        .filter(|&k| k <= kmax)
+    {
+        let src: Vec<u32> = pairs.iter().flat_map(|p| [p.0, p.1]).collect();
+        let dst: Vec<u32> = pairs.iter().flat_map(|p| [p.1, p.0]).collect();
+        let a = gather_rows(&spec.evecs, n, k, Some(&src));
+        let b = gather_rows(&spec.evecs, n, k, Some(&dst));
+        let mut c = fit_rows(&a, &b, &vec![1.0; src.len()], &spec.evals[..k], k, 0.0);
+        let x = gather_rows(&spec.evecs, n, k, None);
+        let mut map = nearest_rows(&apply_rows(&x, &c, k), &x, k);
+        let m0 = sc
+            .score(&map.iter().map(|&t| t as i32).collect::<Vec<_>>())
+            .mean;
+        for _ in 0..5 {
+            let bb = gather_rows(&spec.evecs, n, k, Some(&map));
+            c = nearest_orthogonal(&fit_rows(&x, &bb, &mass, &spec.evals[..k], k, 0.0), k);
+            map = nearest_rows(&apply_rows(&x, &c, k), &x, k);
+        }
+        let m5 = sc
+            .score(&map.iter().map(|&t| t as i32).collect::<Vec<_>>())
+            .mean;
+        print!("\toracle k{k} {m0:.4} →zo5 {m5:.4}");
+    }
 }

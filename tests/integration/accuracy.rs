@@ -93,12 +93,15 @@ fn faust_5k_no_failed_shape_and_mean_error_pinned() {
     };
     let s = scores(&data, "faust_5k/meshes", |_| true);
     assert!(failures(&s).is_empty(), "failed shapes: {:?}", failures(&s));
-    // Target 0.020 not met yet (0.027 measured; the Python peer: 0.025 on the shapes it got right).
+    // Target 0.020 not met yet (0.0236 measured; the Python peer: 0.025 on the shapes it got
+    // right). The annotated map itself, fitted at k = 100 and refined the same way, scores
+    // 0.017-0.020 (`GTDIST`/`ORACLE` in examples/detect.rs), so the remaining gap is mostly
+    // the annotation's own distance from the most isometric map.
     let m = mean_of(&s);
     eprintln!("faust_5k: mean error {m:.4} over {} meshes", s.len());
     assert!(
-        m <= 0.030,
-        "faust_5k mean error {m:.4} regressed above 0.030"
+        m <= 0.026,
+        "faust_5k mean error {m:.4} regressed above 0.026"
     );
 }
 

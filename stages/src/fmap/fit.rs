@@ -80,20 +80,153 @@ pub fn fit_map(
     fit_rows(&a, &b, &w, &evals[..k], k, mu)
 }
 
+/// The orthogonal matrix nearest to `c` (`(k, k)`, column-major) in the Frobenius norm,
+/// `U Vᵀ` of its SVD `c = U Σ Vᵀ`. The functional map of an area-preserving map is orthogonal
+/// in an M-orthonormal basis (Ovsjanikov et al. 2012, Theorem 5.1), so projecting the least-
+/// squares fit onto the orthogonal group removes the part of `C` that no isometry has; the
+/// input is returned unchanged when the SVD does not converge.
+pub fn nearest_orthogonal(c: &[f64], k: usize) -> Vec<f64> {
+    let m = Mat::<f64>::from_fn(k, k, |i, j| c[j * k + i]);
+    let Ok(svd) = m.svd() else {
+        return c.to_vec();
+    };
+    let r = svd.U() * svd.V().transpose();
+    let mut out = vec![0.0; k * k];
+    for j in 0..k {
+        for i in 0..k {
+            out[j * k + i] = r[(i, j)];
+        }
+    }
+    out
+}
+
 /// `Y = X C`: `x` `(r, k)` row-major, `c` `(k, k)` column-major, result `(r, k)` row-major.
+///
+/// A row-major `(r, k)` buffer is the column-major `(k, r)` matrix `Xᵀ`, so this computes
+/// `Yᵀ = Cᵀ Xᵀ`, one sequential product per block of rows, the blocks in parallel.
 pub fn apply_rows(x: &[f64], c: &[f64], k: usize) -> Vec<f64> {
+    use faer::linalg::matmul::matmul;
+    use faer::{Accum, MatMut, MatRef, Par};
     use rayon::prelude::*;
+    const RB: usize = 512;
     let mut y = vec![0.0; x.len()];
-    y.par_chunks_mut(k)
-        .zip(x.par_chunks(k))
-        .for_each(|(yr, xr)| {
-            for (j, yj) in yr.iter_mut().enumerate() {
-                *yj = xr
-                    .iter()
-                    .zip(&c[j * k..(j + 1) * k])
-                    .map(|(a, b)| a * b)
-                    .sum();
-            }
+    let ct = MatRef::from_column_major_slice(c, k, k).transpose();
+    y.par_chunks_mut(RB * k)
+        .zip(x.par_chunks(RB * k))
+        .for_each(|(yb, xb)| {
+            let rows = xb.len() / k;
+            matmul(
+                MatMut::from_column_major_slice_mut(yb, k, rows),
+                Accum::Replace,
+                ct,
+                MatRef::from_column_major_slice(xb, k, rows),
+                1.0,
+                Par::Seq,
+            );
         });
     y
+}
+
+/// Unregularized fits of many maps on the same rows: `C = argmin Σ_v w_v ‖a_v C − b_v‖²`
+/// with `a` and `w` fixed (ZoomOut's dense iterations), so `AᵀWA` is factored once and each
+/// fit costs one `(k, r)·(r, k)` product and a solve.
+pub struct RowFitter {
+    /// `W^{1/2} A`, `(r, k)`.
+    wa: Mat<f64>,
+    sqrt_w: Vec<f64>,
+    lhs: Mat<f64>,
+    k: usize,
+}
+
+impl RowFitter {
+    /// `a` `(r, k)` row-major, `w` `(r,)`.
+    pub fn new(a: &[f64], w: &[f64], k: usize) -> Self {
+        let sqrt_w: Vec<f64> = w.iter().map(|x| x.sqrt()).collect();
+        let wa = Mat::<f64>::from_fn(w.len(), k, |i, j| a[i * k + j] * sqrt_w[i]);
+        let mut lhs = wa.transpose() * &wa;
+        let trace: f64 = (0..k).map(|i| lhs[(i, i)]).sum();
+        for i in 0..k {
+            lhs[(i, i)] += 1e-12 * trace / k as f64;
+        }
+        Self { wa, sqrt_w, lhs, k }
+    }
+
+    /// `C` (`(k, k)`, column-major) for the targets `b` `(r, k)` row-major; equal to
+    /// [`fit_rows`] with `mu = 0`.
+    pub fn fit(&self, b: &[f64]) -> Vec<f64> {
+        let k = self.k;
+        let bm = Mat::<f64>::from_fn(self.sqrt_w.len(), k, |i, j| b[i * k + j] * self.sqrt_w[i]);
+        let sol = solve_spd(&self.lhs, &(self.wa.transpose() * &bm));
+        let mut c = vec![0.0; k * k];
+        for j in 0..k {
+            for i in 0..k {
+                c[j * k + i] = sol[(i, j)];
+            }
+        }
+        c
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic pseudo-random `(r, c)` row-major matrix.
+    fn noise(r: usize, c: usize, seed: u64) -> Vec<f64> {
+        let mut s = seed;
+        (0..r * c)
+            .map(|_| {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            })
+            .collect()
+    }
+
+    #[test]
+    fn apply_rows_matches_the_definition_across_row_blocks() {
+        let (r, k) = (1100, 7); // three row blocks, the last partial
+        let (x, c) = (noise(r, k, 1), noise(k, k, 2));
+        let y = apply_rows(&x, &c, k);
+        for v in [0, 511, 512, 1099] {
+            for j in 0..k {
+                let want: f64 = (0..k).map(|i| x[v * k + i] * c[j * k + i]).sum();
+                assert!((y[v * k + j] - want).abs() < 1e-12, "row {v} col {j}");
+            }
+        }
+    }
+
+    #[test]
+    fn row_fitter_equals_the_unregularized_fit_and_recovers_a_map() {
+        let (r, k) = (300, 6);
+        let a = noise(r, k, 3);
+        let truth = noise(k, k, 4);
+        let b = apply_rows(&a, &truth, k);
+        let w: Vec<f64> = (0..r).map(|i| 1.0 + (i % 5) as f64).collect();
+        let evals: Vec<f64> = (0..k).map(|i| i as f64).collect();
+        let fitted = RowFitter::new(&a, &w, k).fit(&b);
+        let direct = fit_rows(&a, &b, &w, &evals, k, 0.0);
+        for i in 0..k * k {
+            assert!((fitted[i] - truth[i]).abs() < 1e-8, "entry {i}");
+            assert!((fitted[i] - direct[i]).abs() < 1e-10, "entry {i}");
+        }
+    }
+
+    #[test]
+    fn nearest_orthogonal_is_orthogonal_and_keeps_an_orthogonal_input() {
+        let k = 5;
+        let q = nearest_orthogonal(&noise(k, k, 5), k);
+        for i in 0..k {
+            for j in 0..k {
+                let dot: f64 = (0..k).map(|l| q[i * k + l] * q[j * k + l]).sum();
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((dot - want).abs() < 1e-12, "columns {i}, {j}");
+            }
+        }
+        // A scaled orthogonal matrix projects back onto it.
+        let scaled: Vec<f64> = q.iter().map(|x| 3.0 * x).collect();
+        let back = nearest_orthogonal(&scaled, k);
+        assert!(q.iter().zip(&back).all(|(a, b)| (a - b).abs() < 1e-12));
+    }
 }
