@@ -87,12 +87,29 @@ pub fn nearest_rows(queries: &[f64], targets: &[f64], d: usize) -> Vec<u32> {
 
 /// Greedy descent: from each start in `starts`, move to the neighbour whose row of `targets`
 /// (`(n_verts, d)` row-major) is nearest to `query` until none is nearer; the best end point.
+///
+/// The greedy path from a vertex is determined by the vertex, so a start already passed by
+/// an earlier path is skipped (it ends where that path ended), and each distance is computed
+/// once: the starts are usually the images of neighbouring vertices, whose paths merge.
 pub fn descend(graph: &EdgeGraph, targets: &[f64], d: usize, query: &[f64], starts: &[u32]) -> u32 {
-    let dist = |v: u32| sq_dist(&targets[v as usize * d..(v as usize + 1) * d], query);
+    let mut known: Vec<(u32, f64)> = Vec::with_capacity(64);
+    let mut dist = |v: u32| match known.iter().find(|e| e.0 == v) {
+        Some(&(_, x)) => x,
+        None => {
+            let x = sq_dist(&targets[v as usize * d..(v as usize + 1) * d], query);
+            known.push((v, x));
+            x
+        }
+    };
+    let mut passed: Vec<u32> = Vec::with_capacity(16);
     let mut best = (f64::INFINITY, starts.first().copied().unwrap_or(0));
     for &s in starts {
+        if passed.contains(&s) {
+            continue;
+        }
         let (mut cur, mut dc) = (s, dist(s));
         loop {
+            passed.push(cur);
             let mut next = (dc, cur);
             for &(w, _) in graph.neighbours(cur as usize) {
                 let dw = dist(w);
