@@ -1,8 +1,9 @@
 //! Developer harness: runs the default chain on mesh files (or `builtin:` shapes) and scores
 //! symmetry 0 against the shared ground truth, with each stage's time.
 //! `cargo run --release --example detect -- ../shared/data MESH...`
-//! Overrides for experiments (environment): NS (n_sample), KI, KF, MU, STEP, FI (ZoomOut),
-//! SA (selection size), ZS (ZoomOut samples), KR (dense iterations' size), ORTH (0: no
+//! Overrides for experiments (environment): NS (n_sample), KI, KF, MU, STEP, DENSE (ZoomOut;
+//! DENSE a comma list of the dense iterations' sizes),
+//! SA (selection size), ZS (ZoomOut samples), ORTH (0: no
 //! orthogonal projection), LR (vote link radius), MAXS (max symmetries), EK (eigenpairs),
 //! GONLY (global symmetry only). Diagnostics: GTDIST (ground truth's distortion beside ours),
 //! ERRS (error quantiles, heat vs Dijkstra scorer), ORACLE (the ground truth fitted as a
@@ -42,11 +43,8 @@ fn options() -> DetectOptions {
     if let Some(x) = env("ZS") {
         z.samples = x as usize;
     }
-    if let Some(x) = env("FI") {
-        z.final_iterations = x as usize;
-    }
-    if let Some(x) = env("KR") {
-        z.k_refine = x as usize;
+    if let Ok(r) = std::env::var("DENSE") {
+        z.dense_sizes = r.split(',').filter_map(|x| x.parse().ok()).collect();
     }
     if let Some(x) = env("ORTH") {
         z.orthogonal = x != 0.0;

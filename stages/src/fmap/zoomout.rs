@@ -5,10 +5,11 @@
 //! iterations run on Euclidean farthest-point samples (the paper's fast variant, §4.3); the
 //! map is then recovered on every vertex, exactly (blocked products) on meshes up to
 //! `exact_max` vertices, else by greedy descent on the mesh graph started from the images of
-//! the nearest samples, and refined by `final_iterations` dense iterations at `k_refine`
-//! whose fitted `C` is projected on the orthogonal matrices (an isometry's functional map is
+//! the nearest samples, and refined by dense iterations at the sizes `dense_sizes` whose
+//! fitted `C` is projected on the orthogonal matrices (an isometry's functional map is
 //! orthogonal, Ovsjanikov et al. 2012, Thm 5.1): on FAUST this lowers the mean ground-truth
-//! error from 0.027 to 0.024, on TOSCA from 0.015 to 0.011.
+//! error from 0.027 to 0.024, on TOSCA from 0.015 to 0.011, at a lower cost than running the
+//! samples' iterations on to the same size.
 
 use serde::{Deserialize, Serialize};
 
@@ -43,13 +44,11 @@ pub struct ZoomOutOptions {
     pub samples: usize,
     /// Largest mesh whose final map is found by exact search.
     pub exact_max: usize,
-    /// Iterations on every vertex after the samples' run (exact search only): fit `C` of
-    /// size `k_refine` to the map, then search again.
-    pub final_iterations: usize,
-    /// Size of the final iterations (at least `k_final`, clamped to the spectrum): larger
-    /// than the samples' size, as the dense fit has rows enough for it.
-    pub k_refine: usize,
-    /// Replace each fit of the final iterations by its nearest orthogonal matrix (an
+    /// Sizes of the iterations on every vertex after the samples' run, in order (each clamped
+    /// to `k_final ..= spectrum size`): fit `C` to the map, search again. Larger than the
+    /// samples' sizes, as the dense fit has rows enough for them.
+    pub dense_sizes: Vec<usize>,
+    /// Replace each fit of the dense iterations by its nearest orthogonal matrix (an
     /// isometry's `C` is orthogonal in an M-orthonormal basis). Not applied on the samples:
     /// their uniform weights are not the area, and projecting there made FAUST worse.
     pub orthogonal: bool,
@@ -61,13 +60,12 @@ impl Default for ZoomOutOptions {
             k_init: vec![8, 12, 16],
             switch_margin: 0.25,
             select_at: 36,
-            k_final: 60,
+            k_final: 36,
             step: 2,
             mu: 1.0,
             samples: 1500,
             exact_max: 8000,
-            final_iterations: 5,
-            k_refine: 100,
+            dense_sizes: vec![52, 68, 84, 100, 100],
             orthogonal: true,
         }
     }
@@ -290,18 +288,27 @@ pub fn global_map(
     tracing::debug!(seconds = t0.elapsed().as_secs_f64(), "zoomout final search");
     let t0 = std::time::Instant::now();
     drop(x_all);
-    // Dense iterations at `k_refine`: the map moves by a few edges at most per iteration, so
-    // each search is a greedy descent from the previous images of the vertex and of its
-    // neighbours.
-    let kr = opts.k_refine.clamp(kf, spec.k);
+    // Dense iterations at the sizes of `dense_sizes`: the map moves by a few edges at most per
+    // iteration, so each search is a greedy descent from the previous images of the vertex
+    // and of its neighbours. `C` is fitted once at the largest size; a smaller size takes its
+    // leading block, which is the smaller fit itself (`ΦᵀMΦ = I`: the normal equations are
+    // diagonal when the weights are the lumped mass the eigenvectors are orthonormal in).
+    let sizes: Vec<usize> = opts
+        .dense_sizes
+        .iter()
+        .map(|&k| k.clamp(kf, spec.k))
+        .collect();
+    let kr = sizes.iter().copied().max().unwrap_or(kf);
     let x_r = gather_rows(phi, n, kr, None);
     let fitter = RowFitter::new(&x_r, mass, kr);
-    for _ in 0..opts.final_iterations {
-        let mut c = fitter.fit(&gather_rows(phi, n, kr, Some(&map)));
+    for &k in &sizes {
+        let mut c = leading_block(&fitter.fit(&gather_rows(phi, n, kr, Some(&map))), kr, k);
         if opts.orthogonal {
-            c = nearest_orthogonal(&c, kr);
+            c = nearest_orthogonal(&c, k);
         }
-        let y = apply_rows(&x_r, &c, kr);
+        let x_k = (k < kr).then(|| gather_rows(phi, n, k, None));
+        let xk = x_k.as_deref().unwrap_or(&x_r);
+        let y = apply_rows(xk, &c, k);
         let prev = map;
         map = (0..n)
             .into_par_iter()
@@ -309,13 +316,12 @@ pub fn global_map(
                 let starts: Vec<u32> = std::iter::once(prev[v])
                     .chain(graph.neighbours(v).iter().map(|&(w, _)| prev[w as usize]))
                     .collect();
-                descend(&graph, &x_r, kr, &y[v * kr..(v + 1) * kr], &dedup(starts))
+                descend(&graph, xk, k, &y[v * k..(v + 1) * k], &dedup(starts))
             })
             .collect();
     }
     notes.push(format!(
-        "{} iterations on every vertex at k {kr}{}",
-        opts.final_iterations,
+        "dense iterations at sizes {sizes:?}{}",
         if opts.orthogonal {
             ", C orthogonalized"
         } else {
@@ -350,4 +356,11 @@ fn dedup(mut v: Vec<u32>) -> Vec<u32> {
     v.sort_unstable();
     v.dedup();
     v
+}
+
+/// The leading `(k, k)` block of `c` (`(kr, kr)`, column-major).
+fn leading_block(c: &[f64], kr: usize, k: usize) -> Vec<f64> {
+    (0..k)
+        .flat_map(|j| c[j * kr..j * kr + k].iter().copied())
+        .collect()
 }
