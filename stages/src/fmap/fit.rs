@@ -128,35 +128,40 @@ pub fn apply_rows(x: &[f64], c: &[f64], k: usize) -> Vec<f64> {
 }
 
 /// Unregularized fits of many maps on the same rows: `C = argmin Σ_v w_v ‖a_v C − b_v‖²`
-/// with `a` and `w` fixed (ZoomOut's dense iterations), so `AᵀWA` is factored once and each
-/// fit costs one `(k, r)·(r, k)` product and a solve.
-pub struct RowFitter {
-    /// `W^{1/2} A`, `(r, k)`.
-    wa: Mat<f64>,
-    sqrt_w: Vec<f64>,
+/// with `a` and `w` fixed (ZoomOut's dense iterations), so `AᵀWA` is formed once and each
+/// fit costs one `(k, r)·(r, k)` product and a `(k, k)` solve. Borrows `a` (no copy: a row-major
+/// `(r, k)` buffer is the column-major `Aᵀ`).
+pub struct RowFitter<'a> {
+    a: &'a [f64],
+    w: &'a [f64],
     lhs: Mat<f64>,
     k: usize,
 }
 
-impl RowFitter {
+impl<'a> RowFitter<'a> {
     /// `a` `(r, k)` row-major, `w` `(r,)`.
-    pub fn new(a: &[f64], w: &[f64], k: usize) -> Self {
-        let sqrt_w: Vec<f64> = w.iter().map(|x| x.sqrt()).collect();
-        let wa = Mat::<f64>::from_fn(w.len(), k, |i, j| a[i * k + j] * sqrt_w[i]);
-        let mut lhs = wa.transpose() * &wa;
+    pub fn new(a: &'a [f64], w: &'a [f64], k: usize) -> Self {
+        let scaled: Vec<f64> = a
+            .chunks(k)
+            .zip(w)
+            .flat_map(|(row, &wv)| row.iter().map(move |x| x * wv))
+            .collect();
+        let mut lhs = gram(a, &scaled, k);
         let trace: f64 = (0..k).map(|i| lhs[(i, i)]).sum();
         for i in 0..k {
             lhs[(i, i)] += 1e-12 * trace / k as f64;
         }
-        Self { wa, sqrt_w, lhs, k }
+        Self { a, w, lhs, k }
     }
 
-    /// `C` (`(k, k)`, column-major) for the targets `b` `(r, k)` row-major; equal to
-    /// [`fit_rows`] with `mu = 0`.
-    pub fn fit(&self, b: &[f64]) -> Vec<f64> {
+    /// `C` (`(k, k)`, column-major) for the targets `b` `(r, k)` row-major (scaled in place
+    /// by the weights); equal to [`fit_rows`] with `mu = 0`.
+    pub fn fit(&self, mut b: Vec<f64>) -> Vec<f64> {
         let k = self.k;
-        let bm = Mat::<f64>::from_fn(self.sqrt_w.len(), k, |i, j| b[i * k + j] * self.sqrt_w[i]);
-        let sol = solve_spd(&self.lhs, &(self.wa.transpose() * &bm));
+        for (row, &wv) in b.chunks_mut(k).zip(self.w) {
+            row.iter_mut().for_each(|x| *x *= wv);
+        }
+        let sol = solve_spd(&self.lhs, &gram(self.a, &b, k));
         let mut c = vec![0.0; k * k];
         for j in 0..k {
             for i in 0..k {
@@ -165,6 +170,23 @@ impl RowFitter {
         }
         c
     }
+}
+
+/// `Xᵀ Y` (`(k, k)`) of two row-major `(r, k)` buffers.
+fn gram(x: &[f64], y: &[f64], k: usize) -> Mat<f64> {
+    use faer::linalg::matmul::matmul;
+    use faer::{Accum, MatRef};
+    let r = x.len() / k;
+    let mut out = Mat::<f64>::zeros(k, k);
+    matmul(
+        out.as_mut(),
+        Accum::Replace,
+        MatRef::from_column_major_slice(x, k, r),
+        MatRef::from_column_major_slice(y, k, r).transpose(),
+        1.0,
+        faer::get_global_parallelism(),
+    );
+    out
 }
 
 #[cfg(test)]
@@ -205,7 +227,7 @@ mod tests {
         let b = apply_rows(&a, &truth, k);
         let w: Vec<f64> = (0..r).map(|i| 1.0 + (i % 5) as f64).collect();
         let evals: Vec<f64> = (0..k).map(|i| i as f64).collect();
-        let fitted = RowFitter::new(&a, &w, k).fit(&b);
+        let fitted = RowFitter::new(&a, &w, k).fit(b.clone());
         let direct = fit_rows(&a, &b, &w, &evals, k, 0.0);
         for i in 0..k * k {
             assert!((fitted[i] - truth[i]).abs() < 1e-8, "entry {i}");

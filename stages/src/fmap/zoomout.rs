@@ -302,7 +302,7 @@ pub fn global_map(
     let x_r = gather_rows(phi, n, kr, None);
     let fitter = RowFitter::new(&x_r, mass, kr);
     for &k in &sizes {
-        let mut c = leading_block(&fitter.fit(&gather_rows(phi, n, kr, Some(&map))), kr, k);
+        let mut c = leading_block(&fitter.fit(gather_rows(phi, n, kr, Some(&map))), kr, k);
         if opts.orthogonal {
             c = nearest_orthogonal(&c, k);
         }
@@ -342,7 +342,7 @@ pub fn global_map(
             "warning: the map fixes {fixed} of {n} vertices (near identity)"
         ));
     }
-    let fmap = fitter.fit(&gather_rows(phi, n, kr, Some(&map)));
+    let fmap = fitter.fit(gather_rows(phi, n, kr, Some(&map)));
     DenseMap {
         map,
         fmap,
