@@ -87,16 +87,42 @@ pub fn nearest_rows(queries: &[f64], targets: &[f64], d: usize) -> Vec<u32> {
 
 /// Greedy descent: from each start in `starts`, move to the neighbour whose row of `targets`
 /// (`(n_verts, d)` row-major) is nearest to `query` until none is nearer; the best end point.
+pub fn descend(graph: &EdgeGraph, targets: &[f64], d: usize, query: &[f64], starts: &[u32]) -> u32 {
+    descend_by(graph, starts, |v| {
+        sq_dist(&targets[v as usize * d..(v as usize + 1) * d], query)
+    })
+}
+
+/// [`descend`] in single precision (`targets` `(n_verts, d)` and `query` `(d,)` as `f32`):
+/// half the memory traffic, which is what the descent costs on large meshes; like
+/// [`nearest_rows`], only near-ties can end differently.
+pub fn descend_f32(
+    graph: &EdgeGraph,
+    targets: &[f32],
+    d: usize,
+    query: &[f32],
+    starts: &[u32],
+) -> u32 {
+    descend_by(graph, starts, |v| {
+        targets[v as usize * d..(v as usize + 1) * d]
+            .iter()
+            .zip(query)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f32>() as f64
+    })
+}
+
+/// The greedy descent over any squared distance to the query, `dist(v)`.
 ///
 /// The greedy path from a vertex is determined by the vertex, so a start already passed by
 /// an earlier path is skipped (it ends where that path ended), and each distance is computed
 /// once: the starts are usually the images of neighbouring vertices, whose paths merge.
-pub fn descend(graph: &EdgeGraph, targets: &[f64], d: usize, query: &[f64], starts: &[u32]) -> u32 {
+fn descend_by(graph: &EdgeGraph, starts: &[u32], mut raw: impl FnMut(u32) -> f64) -> u32 {
     let mut known: Vec<(u32, f64)> = Vec::with_capacity(64);
     let mut dist = |v: u32| match known.iter().find(|e| e.0 == v) {
         Some(&(_, x)) => x,
         None => {
-            let x = sq_dist(&targets[v as usize * d..(v as usize + 1) * d], query);
+            let x = raw(v);
             known.push((v, x));
             x
         }

@@ -11,10 +11,11 @@
 //! error from 0.027 to 0.024, on TOSCA from 0.015 to 0.011, at a lower cost than running the
 //! samples' iterations on to the same size.
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::fit::{apply_rows, fit_rows, nearest_orthogonal, RowFitter};
-use super::nn::{descend, gather_rows, nearest_rows};
+use super::nn::{descend, descend_f32, gather_rows, nearest_rows};
 use super::partial::{distortion, probes};
 use crate::bdm::Embedding;
 use crate::eigs::Spectrum;
@@ -225,7 +226,6 @@ pub fn global_map(
     let k_sel = opts.select_at.clamp(1, kf);
     let t0 = std::time::Instant::now();
     // The starts are independent runs: in parallel (each result depends on its start only).
-    use rayon::prelude::*;
     let runs: Vec<Candidate> = starts
         .par_iter()
         .map(|&k0| {
@@ -302,13 +302,14 @@ pub fn global_map(
     let x_r = gather_rows(phi, n, kr, None);
     let fitter = RowFitter::new(&x_r, mass, kr);
     for &k in &sizes {
-        let mut c = leading_block(&fitter.fit(gather_rows(phi, n, kr, Some(&map))), kr, k);
+        let mut c = leading_block(&fitter.fit(take_rows(&x_r, kr, &map)), kr, k);
         if opts.orthogonal {
             c = nearest_orthogonal(&c, k);
         }
-        let x_k = (k < kr).then(|| gather_rows(phi, n, k, None));
-        let xk = x_k.as_deref().unwrap_or(&x_r);
-        let y = apply_rows(xk, &c, k);
+        let x_k = (k < kr).then(|| leading_cols(&x_r, kr, k));
+        let y = to_f32(&apply_rows(x_k.as_deref().unwrap_or(&x_r), &c, k));
+        let x32 = to_f32(x_k.as_deref().unwrap_or(&x_r));
+        drop(x_k);
         let prev = map;
         map = (0..n)
             .into_par_iter()
@@ -316,7 +317,7 @@ pub fn global_map(
                 let starts: Vec<u32> = std::iter::once(prev[v])
                     .chain(graph.neighbours(v).iter().map(|&(w, _)| prev[w as usize]))
                     .collect();
-                descend(&graph, xk, k, &y[v * k..(v + 1) * k], &dedup(starts))
+                descend_f32(&graph, &x32, k, &y[v * k..(v + 1) * k], &dedup(starts))
             })
             .collect();
     }
@@ -342,7 +343,7 @@ pub fn global_map(
             "warning: the map fixes {fixed} of {n} vertices (near identity)"
         ));
     }
-    let fmap = fitter.fit(gather_rows(phi, n, kr, Some(&map)));
+    let fmap = fitter.fit(take_rows(&x_r, kr, &map));
     DenseMap {
         map,
         fmap,
@@ -362,5 +363,29 @@ fn dedup(mut v: Vec<u32>) -> Vec<u32> {
 fn leading_block(c: &[f64], kr: usize, k: usize) -> Vec<f64> {
     (0..k)
         .flat_map(|j| c[j * kr..j * kr + k].iter().copied())
+        .collect()
+}
+
+/// `x` in single precision.
+fn to_f32(x: &[f64]) -> Vec<f32> {
+    x.iter().map(|&v| v as f32).collect()
+}
+
+/// Rows `rows` of the row-major `(·, d)` buffer `x`, `(rows.len(), d)` row-major (contiguous
+/// reads, unlike gathering rows of the column-major `Φ`).
+fn take_rows(x: &[f64], d: usize, rows: &[u32]) -> Vec<f64> {
+    let mut out = vec![0.0; rows.len() * d];
+    out.par_chunks_mut(d)
+        .zip(rows.par_iter())
+        .for_each(|(o, &r)| {
+            o.copy_from_slice(&x[r as usize * d..(r as usize + 1) * d]);
+        });
+    out
+}
+
+/// The first `k` columns of the row-major `(·, d)` buffer `x`, row-major.
+fn leading_cols(x: &[f64], d: usize, k: usize) -> Vec<f64> {
+    x.chunks(d)
+        .flat_map(|row| row[..k].iter().copied())
         .collect()
 }
