@@ -3,7 +3,7 @@
 //! `cargo run --release --example detect -- ../shared/data MESH...`
 //! Overrides for experiments (environment): NS (n_sample), KI, KF, MU, STEP, DENSE (ZoomOut;
 //! DENSE a comma list of the dense iterations' sizes),
-//! SA (selection size), ZS (ZoomOut samples), ORTH (0: no
+//! SA (selection size), SM (switch margin), ZS (ZoomOut samples), ORTH (0: no
 //! orthogonal projection), LR (vote link radius), MAXS (max symmetries), EK (eigenpairs),
 //! GONLY (global symmetry only). Diagnostics: GTDIST (ground truth's distortion beside ours),
 //! ERRS (error quantiles, heat vs Dijkstra scorer), ORACLE (the ground truth fitted as a
@@ -36,6 +36,9 @@ fn options() -> DetectOptions {
     }
     if let Some(x) = env("STEP") {
         z.step = x as usize;
+    }
+    if let Some(x) = env("SM") {
+        z.switch_margin = x;
     }
     if let Some(x) = env("SA") {
         z.select_at = x as usize;
