@@ -22,21 +22,15 @@ pub fn fit_rows(a: &[f64], b: &[f64], w: &[f64], evals: &[f64], k: usize, mu: f6
     let scale = evals[k - 1].abs().max(1e-300);
     let mu_p = mu * trace / k as f64;
     let ridge = 1e-12 * trace / k as f64;
-    let mut c = vec![0.0; k * k];
     if mu_p == 0.0 {
         // No commutativity term: one system for every column.
         let mut lhs = g.clone();
         for i in 0..k {
             lhs[(i, i)] += ridge;
         }
-        let sol = solve_spd(&lhs, &rhs);
-        for j in 0..k {
-            for i in 0..k {
-                c[j * k + i] = sol[(i, j)];
-            }
-        }
-        return c;
+        return col_major(&solve_spd(&lhs, &rhs));
     }
+    let mut c = vec![0.0; k * k];
     for j in 0..k {
         let mut lhs = g.clone();
         for i in 0..k {
@@ -90,14 +84,14 @@ pub fn nearest_orthogonal(c: &[f64], k: usize) -> Vec<f64> {
     let Ok(svd) = m.svd() else {
         return c.to_vec();
     };
-    let r = svd.U() * svd.V().transpose();
-    let mut out = vec![0.0; k * k];
-    for j in 0..k {
-        for i in 0..k {
-            out[j * k + i] = r[(i, j)];
-        }
-    }
-    out
+    col_major(&(svd.U() * svd.V().transpose()))
+}
+
+/// The entries of `m` as a column-major buffer.
+fn col_major(m: &Mat<f64>) -> Vec<f64> {
+    (0..m.ncols())
+        .flat_map(|j| (0..m.nrows()).map(move |i| m[(i, j)]))
+        .collect()
 }
 
 /// `Y = X C`: `x` `(r, k)` row-major, `c` `(k, k)` column-major, result `(r, k)` row-major.
@@ -161,14 +155,7 @@ impl<'a> RowFitter<'a> {
         for (row, &wv) in b.chunks_mut(k).zip(self.w) {
             row.iter_mut().for_each(|x| *x *= wv);
         }
-        let sol = solve_spd(&self.lhs, &gram(self.a, &b, k));
-        let mut c = vec![0.0; k * k];
-        for j in 0..k {
-            for i in 0..k {
-                c[j * k + i] = sol[(i, j)];
-            }
-        }
-        c
+        col_major(&solve_spd(&self.lhs, &gram(self.a, &b, k)))
     }
 }
 

@@ -301,6 +301,8 @@ pub fn global_map(
     let kr = sizes.iter().copied().max().unwrap_or(kf);
     let x_r = gather_rows(phi, n, kr, None);
     let fitter = RowFitter::new(&x_r, mass, kr);
+    // The searches' copy of the basis, in single precision (see `descend_f32`).
+    let x32_r = to_f32(&x_r);
     for &k in &sizes {
         let mut c = leading_block(&fitter.fit(take_rows(&x_r, kr, &map)), kr, k);
         if opts.orthogonal {
@@ -308,8 +310,9 @@ pub fn global_map(
         }
         let x_k = (k < kr).then(|| leading_cols(&x_r, kr, k));
         let y = to_f32(&apply_rows(x_k.as_deref().unwrap_or(&x_r), &c, k));
-        let x32 = to_f32(x_k.as_deref().unwrap_or(&x_r));
         drop(x_k);
+        let x32_k = (k < kr).then(|| leading_cols(&x32_r, kr, k));
+        let x32 = x32_k.as_deref().unwrap_or(&x32_r);
         let prev = map;
         map = (0..n)
             .into_par_iter()
@@ -317,7 +320,7 @@ pub fn global_map(
                 let starts: Vec<u32> = std::iter::once(prev[v])
                     .chain(graph.neighbours(v).iter().map(|&(w, _)| prev[w as usize]))
                     .collect();
-                descend_f32(&graph, &x32, k, &y[v * k..(v + 1) * k], &dedup(starts))
+                descend_f32(&graph, x32, k, &y[v * k..(v + 1) * k], &dedup(starts))
             })
             .collect();
     }
@@ -371,8 +374,9 @@ fn to_f32(x: &[f64]) -> Vec<f32> {
     x.iter().map(|&v| v as f32).collect()
 }
 
-/// Rows `rows` of the row-major `(·, d)` buffer `x`, `(rows.len(), d)` row-major (contiguous
-/// reads, unlike gathering rows of the column-major `Φ`).
+/// Rows `rows` of the row-major `(·, d)` buffer `x`, `(rows.len(), d)` row-major: the
+/// row-major counterpart of [`gather_rows`] (contiguous reads, where gathering rows of the
+/// column-major `Φ` reads one cache line per entry).
 fn take_rows(x: &[f64], d: usize, rows: &[u32]) -> Vec<f64> {
     let mut out = vec![0.0; rows.len() * d];
     out.par_chunks_mut(d)
@@ -384,7 +388,7 @@ fn take_rows(x: &[f64], d: usize, rows: &[u32]) -> Vec<f64> {
 }
 
 /// The first `k` columns of the row-major `(·, d)` buffer `x`, row-major.
-fn leading_cols(x: &[f64], d: usize, k: usize) -> Vec<f64> {
+fn leading_cols<T: Copy>(x: &[T], d: usize, k: usize) -> Vec<T> {
     x.chunks(d)
         .flat_map(|row| row[..k].iter().copied())
         .collect()
