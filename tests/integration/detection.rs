@@ -101,14 +101,20 @@ fn voted_pairs_meet_the_papers_necessary_conditions() {
                 d.descriptor.row(p[0] as usize),
                 d.descriptor.row(p[1] as usize),
             );
-            assert!(w <= cut, "pair {p:?}: WKS distance {w} above {cut}");
+            // Partial pairs are held to the looser cut of their parts.
+            let bar = if g.global {
+                cut
+            } else {
+                opts.partial_descriptor_factor * cut
+            };
+            assert!(w <= bar, "pair {p:?}: WKS distance {w} above {bar}");
             assert!(
                 d.embedding.dist(p[0] as usize, p[1] as usize)
                     >= opts.min_separation * d.embedding.diameter
             );
-            // Intrinsic distance criterion with most other pairs of the same symmetry: the
-            // global group at the extraction's own bar; a partial component is part of an
-            // extracted group, so it is held to half of its own members.
+            // Intrinsic distance criterion with most other pairs of the same symmetry, at the
+            // grouping's own bar: the global extraction and the (default) seeded growth both
+            // prune until every member agrees with `consistency` of the others.
             let agree = g
                 .pairs
                 .iter()
@@ -123,8 +129,7 @@ fn voted_pairs_meet_the_papers_necessary_conditions() {
                 })
                 .count();
             assert!(
-                agree as f64
-                    >= if g.global { opts.consistency } else { 0.5 } * (g.pairs.len() - 1) as f64,
+                agree as f64 >= opts.consistency * (g.pairs.len() - 1) as f64,
                 "pair {p:?} agrees with {agree} of {} others",
                 g.pairs.len() - 1
             );

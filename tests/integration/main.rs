@@ -10,6 +10,7 @@ mod faults;
 mod hardening;
 mod loaders;
 mod operators;
+mod partial;
 mod shared_data;
 mod spectra;
 mod support;

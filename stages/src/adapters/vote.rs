@@ -22,7 +22,7 @@ fn fraction(field: &'static str, x: f64) -> Result<(), ParamsError> {
 
 impl Stage for VoteStage {
     const KIND: &'static str = "vote";
-    const VERSION: u32 = 1;
+    const VERSION: u32 = 2;
     const DOC: &'static str =
         "correspondence-space voting: WKS-alike sample pairs kept by biharmonic distance support, grouped per symmetry";
     const INPUTS: &'static [Port] = &[
@@ -45,6 +45,14 @@ impl Stage for VoteStage {
             return Err(ParamsError::invalid(
                 "per_sample",
                 "per_sample and max_symmetries must be ≥ 1 and min_pairs ≥ 2",
+            ));
+        }
+        fraction("extremity_radius", opts.extremity_radius)?;
+        fraction("global_agreement", opts.global_agreement)?;
+        if !(opts.partial_descriptor_factor > 0.0) || !(opts.reach > 0.0) {
+            return Err(ParamsError::invalid(
+                "partial_descriptor_factor",
+                "partial_descriptor_factor and reach must be > 0",
             ));
         }
         if !(opts.descriptor_threshold > 0.0) {

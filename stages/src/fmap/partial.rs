@@ -1,6 +1,8 @@
-//! The map of a partial symmetry (paper §III-H: "a local region around each point"): the
-//! region is the vertices within biharmonic radius `r` of the voted pairs, grown by a factor
-//! while the map stays isometric; inside it, `T(v)` is the vertex whose distances to the
+//! The map of a partial symmetry (paper §III-H: "a local region around each point"). The
+//! region is, by default, the cells of the voted samples (every vertex whose nearest sample
+//! along the edges is an end of a pair: the votes already stop where the parts stop being
+//! isometric), or else the vertices within biharmonic radius `r` of the voted pairs, grown by
+//! a factor while the map stays isometric. Inside it, `T(v)` is the vertex whose distances to the
 //! swapped landmarks best match `v`'s distances to the landmarks (`d(v, x_i) ≈ d(Tv, x′_i)` and
 //! `d(v, x′_i) ≈ d(Tv, x_i)`, which an isometric involution satisfies exactly). Vertices outside
 //! the region map to −1.
@@ -11,10 +13,22 @@ use super::nn::{descend, nearest_rows};
 use crate::bdm::Embedding;
 use crate::geodesic::EdgeGraph;
 
-/// Region-growing parameters (radii are fractions of the biharmonic diameter).
+/// Which vertices a partial symmetry is defined on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PartialRegion {
+    /// The sample cells (nearest sample along the edges) of the pairs' ends.
+    Cells,
+    /// A biharmonic ball around the pairs' ends grown while the map stays isometric
+    /// (`r0`, `growth`, `max_steps`, `max_distortion`).
+    Grown,
+}
+
+/// Region parameters (radii are fractions of the biharmonic diameter).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PartialOptions {
+    /// How the region is chosen.
+    pub region: PartialRegion,
     /// Starting radius.
     pub r0: f64,
     /// Factor per growth step.
@@ -33,6 +47,7 @@ pub struct PartialOptions {
 impl Default for PartialOptions {
     fn default() -> Self {
         Self {
+            region: PartialRegion::Cells,
             r0: 0.08,
             growth: 1.25,
             max_steps: 10,
@@ -109,11 +124,14 @@ pub(crate) fn probes(region: &[u32], count: usize) -> Vec<u32> {
 }
 
 /// The partial map of the symmetry swapping `pairs`.
-/// `graph` is the mesh's edge graph (used on regions larger than `opts.exact_max`).
+/// `graph` is the mesh's edge graph (used on regions larger than `opts.exact_max`); `cell`
+/// gives every vertex's nearest sample vertex along the edges (`u32::MAX` if none), `(n_verts,)`,
+/// and is read for `PartialRegion::Cells`.
 pub fn partial_map(
     emb: &Embedding,
     graph: &EdgeGraph,
     pairs: &[[u32; 2]],
+    cell: &[u32],
     opts: &PartialOptions,
 ) -> PartialMap {
     let n = emb.n_verts;
@@ -135,8 +153,22 @@ pub fn partial_map(
         let img = lm.map(&pr, region);
         distortion(emb, &pr, &img)
     };
-    let mut probe_distortion = probe_of(&region);
-    for _ in 0..opts.max_steps {
+    let mut probe_distortion;
+    let steps = match opts.region {
+        PartialRegion::Cells => {
+            let ends: std::collections::HashSet<u32> = pairs.iter().flatten().copied().collect();
+            region = (0..n as u32)
+                .filter(|&v| ends.contains(&cell[v as usize]))
+                .collect();
+            probe_distortion = probe_of(&region);
+            0
+        }
+        PartialRegion::Grown => {
+            probe_distortion = probe_of(&region);
+            opts.max_steps
+        }
+    };
+    for _ in 0..steps {
         if region.len() == n {
             break;
         }

@@ -32,11 +32,14 @@ pub struct FmapOptions {
     /// Laplacian-commutativity weight of a partial symmetry's fit (its region does not span
     /// the basis, so the fit needs the prior).
     pub partial_mu: f64,
-    /// A partial symmetry defined on every vertex whose distortion is below this fraction
-    /// of the best global candidate's is refitted as a global map (the first vote group is
-    /// not always the reflection), which becomes a global symmetry when it is more isometric
-    /// than that candidate; 0 turns this off. Recorded in the symmetry's notes.
+    /// A partial symmetry defined on at least `promote_coverage` of the vertices whose
+    /// distortion is below this fraction of the best global candidate's is refitted as a
+    /// global map (the first vote group is not always the reflection), which becomes a global
+    /// symmetry when it is more isometric than that candidate; 0 turns this off. Recorded in
+    /// the symmetry's notes.
     pub promote_ratio: f64,
+    /// Fraction of the vertices a partial symmetry must be defined on to be refitted.
+    pub promote_coverage: f64,
 }
 
 impl Default for FmapOptions {
@@ -47,6 +50,7 @@ impl Default for FmapOptions {
             partial_k: 30,
             partial_mu: 0.1,
             promote_ratio: 0.2,
+            promote_coverage: 0.4,
         }
     }
 }
@@ -106,6 +110,12 @@ pub fn symmetry_maps(
     let n = spec.n_verts;
     let mass = vertex_areas(mesh);
     let graph = crate::geodesic::EdgeGraph::new(mesh);
+    // Every vertex's nearest sample along the edges (the cells of `PartialRegion::Cells`).
+    let cell: Vec<u32> = graph
+        .voronoi(&votes.samples)
+        .into_iter()
+        .map(|l| votes.samples.get(l as usize).copied().unwrap_or(u32::MAX))
+        .collect();
     // Groups are independent: mapped in parallel (each result depends on its group only).
     use rayon::prelude::*;
     let maps = votes
@@ -126,7 +136,7 @@ pub fn symmetry_maps(
                     notes: d.notes,
                 }
             } else {
-                let p = partial_map(emb, &graph, &g.pairs, &opts.partial);
+                let p = partial_map(emb, &graph, &g.pairs, &cell, &opts.partial);
                 let k = opts.partial_k.clamp(1, spec.k);
                 let map_u: Vec<u32> = p.map.iter().map(|&t| t.max(0) as u32).collect();
                 let fmap = fit_map(
@@ -182,6 +192,11 @@ fn fixed_fraction(map: &[i32]) -> f64 {
     fixed as f64 / map.len().max(1) as f64
 }
 
+/// Fraction of the vertices `map` is defined on.
+fn defined_fraction(map: &[i32]) -> f64 {
+    map.iter().filter(|&&t| t >= 0).count() as f64 / map.len().max(1) as f64
+}
+
 /// Biharmonic distortion of `map` on 200 evenly spaced vertices (unmapped ones skipped).
 fn whole_distortion(emb: &Embedding, map: &[i32]) -> f64 {
     let all: Vec<u32> = (0..map.len() as u32)
@@ -192,8 +207,8 @@ fn whole_distortion(emb: &Embedding, map: &[i32]) -> f64 {
     distortion(emb, &pr, &images)
 }
 
-/// Refits, as a global map, the most isometric partial symmetry that is defined on every
-/// vertex, when its distortion is below `promote_ratio` × the best global candidate's; the
+/// Refits, as a global map, the most isometric partial symmetry that is defined on at least
+/// `promote_coverage` of the vertices, when its distortion is below `promote_ratio` × the best global candidate's; the
 /// refit becomes a global symmetry when it is more isometric than that candidate and not
 /// near the identity (at most [`MAX_FIXED`] of the vertices fixed).
 fn promote_whole_partial(
@@ -217,7 +232,7 @@ fn promote_whole_partial(
         .enumerate()
         .filter(|(_, m)| {
             m.kind == SymmetryKind::Partial
-                && m.map.iter().all(|&t| t >= 0)
+                && defined_fraction(&m.map) >= opts.promote_coverage
                 && fixed_fraction(&m.map) <= MAX_FIXED
         })
         .map(|(i, m)| (i, whole_distortion(emb, &m.map)))
@@ -238,9 +253,10 @@ fn promote_whole_partial(
         "kept partial"
     };
     let note = format!(
-        "{verdict}: a partial group defined everywhere with distortion {partial_d:.4} < \
+        "{verdict}: a partial group defined on {:.0} % of the vertices with distortion {partial_d:.4} < \
          {} × the global candidate's {best_global:.4}; its global refit has {global_d:.4} \
          and fixes {:.1} % of the vertices",
+        100.0 * defined_fraction(&m.map),
         opts.promote_ratio,
         100.0 * fixed
     );

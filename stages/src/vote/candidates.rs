@@ -61,29 +61,10 @@ pub fn candidate_pairs(
     min_separation: f64,
 ) -> Vec<CandidatePair> {
     let m = samples.len();
-    let mut w = vec![f64::INFINITY; m * m];
-    for i in 0..m {
-        for j in 0..m {
-            if i != j && d[i * m + j] >= min_separation {
-                w[i * m + j] =
-                    relative_l1(desc.row(samples[i] as usize), desc.row(samples[j] as usize));
-            }
-        }
-    }
-    let mut nearest: Vec<f64> = (0..m)
-        .map(|i| {
-            w[i * m..(i + 1) * m]
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min)
-        })
-        .filter(|x| x.is_finite())
-        .collect();
-    if nearest.is_empty() {
+    let (w, cut) = descriptor_weights(desc, samples, d, threshold, min_separation);
+    let Some(cut) = cut else {
         return Vec::new();
-    }
-    nearest.sort_by(f64::total_cmp);
-    let cut = threshold * nearest[nearest.len() / 2];
+    };
     let mut out: Vec<CandidatePair> = Vec::new();
     for i in 0..m {
         let mut js: Vec<usize> = (0..m).filter(|&j| w[i * m + j] <= cut).collect();
@@ -113,4 +94,54 @@ pub fn support(pairs: &mut [CandidatePair], d: &[f64], m: usize, crit: Criteria)
             .filter(|&(j, &q)| j != i && crit.consistent(d, m, (p.a, p.b), q))
             .count() as u32;
     }
+}
+
+/// Descriptor distances among samples (`(m, m)`, `∞` below `min_separation`) and the cut:
+/// `threshold ×` the median of every sample's nearest descriptor distance (`None` when no
+/// sample has a partner).
+fn descriptor_weights(
+    desc: &Descriptor,
+    samples: &[u32],
+    d: &[f64],
+    threshold: f64,
+    min_separation: f64,
+) -> (Vec<f64>, Option<f64>) {
+    let m = samples.len();
+    let mut w = vec![f64::INFINITY; m * m];
+    for i in 0..m {
+        for j in 0..m {
+            if i != j && d[i * m + j] >= min_separation {
+                w[i * m + j] =
+                    relative_l1(desc.row(samples[i] as usize), desc.row(samples[j] as usize));
+            }
+        }
+    }
+    let mut nearest: Vec<f64> = (0..m)
+        .map(|i| {
+            w[i * m..(i + 1) * m]
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min)
+        })
+        .filter(|x| x.is_finite())
+        .collect();
+    if nearest.is_empty() {
+        return (w, None);
+    }
+    nearest.sort_by(f64::total_cmp);
+    let cut = threshold * nearest[nearest.len() / 2];
+    (w, Some(cut))
+}
+
+/// The descriptor cut of [`candidate_pairs`] (absolute), or `∞` when no sample has a partner.
+pub(crate) fn descriptor_cut(
+    desc: &Descriptor,
+    samples: &[u32],
+    d: &[f64],
+    threshold: f64,
+    min_separation: f64,
+) -> f64 {
+    descriptor_weights(desc, samples, d, threshold, min_separation)
+        .1
+        .unwrap_or(f64::INFINITY)
 }

@@ -2,11 +2,14 @@
 //! consistent sets by repeated spectral extraction (the leading eigenvector of the pairwise
 //! consistency matrix, Leordeanu & Hebert 2005, as in Xu et al. 2012), then each group after
 //! the first is split into spatially connected components: one partial symmetry each.
-//! The first (largest) group is the candidate global symmetry.
+//! The first (largest) group is the candidate global symmetry. Partial symmetries come, by
+//! default, from correspondences grown between extremities (`seeded.rs`); the spectral
+//! extraction can go on for them instead (`partial: Spectral`).
 
 use serde::{Deserialize, Serialize};
 
-use super::candidates::{candidate_pairs, support, CandidatePair, Criteria};
+use super::candidates::{candidate_pairs, descriptor_cut, support, CandidatePair, Criteria};
+use super::seeded::{median_spacing, seeded_groups, Seeding};
 use crate::bdm::Embedding;
 use crate::descriptors::Descriptor;
 use crate::mesh::UnionFind;
@@ -31,8 +34,32 @@ pub struct VoteOptions {
     pub min_pairs: usize,
     /// At most this many symmetries.
     pub max_symmetries: usize,
-    /// Pairs of a partial group closer than this (both ends) belong to one component.
+    /// Pairs of a partial group closer than this (both ends) belong to one component
+    /// (`Spectral` grouping).
     pub link_radius: f64,
+    /// How partial symmetries are found after the global group.
+    pub partial: PartialGrouping,
+    /// `Seeded`: an extremity has the largest mean distance to the samples within this radius.
+    pub extremity_radius: f64,
+    /// `Seeded`: a partial pair's signatures may differ by this multiple of the candidates'
+    /// descriptor cut (the parts of a shape are less alike than its two mirror halves).
+    pub partial_descriptor_factor: f64,
+    /// `Seeded`: growth reaches samples within this multiple of the median distance between
+    /// neighbouring samples of a pair end.
+    pub reach: f64,
+    /// `Seeded`: a seed agreeing with this fraction of the global group's pairs is part of the
+    /// global symmetry and skipped.
+    pub global_agreement: f64,
+}
+
+/// How `vote` finds partial symmetries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PartialGrouping {
+    /// Correspondences grown from pairs of extremities with alike signatures (one partial
+    /// symmetry per seed not already covered).
+    Seeded,
+    /// Further spectral extractions of the kept pairs, split into spatial components.
+    Spectral,
 }
 
 impl Default for VoteOptions {
@@ -47,6 +74,11 @@ impl Default for VoteOptions {
             min_pairs: 3,
             max_symmetries: 8,
             link_radius: 0.15,
+            partial: PartialGrouping::Seeded,
+            extremity_radius: 0.1,
+            partial_descriptor_factor: 1.5,
+            reach: 3.0,
+            global_agreement: 0.5,
         }
     }
 }
@@ -133,7 +165,8 @@ pub fn vote(
         cands.iter().map(|p| ((p.a, p.b), p.support)).collect();
     let mut groups = Vec::new();
     let mut alive: Vec<bool> = vec![true; kept.len()];
-    while groups.len() < opts.max_symmetries {
+    let seeded = opts.partial == PartialGrouping::Seeded;
+    while groups.len() < opts.max_symmetries && !(seeded && !groups.is_empty()) {
         let idx: Vec<usize> = (0..kept.len()).filter(|&i| alive[i]).collect();
         if idx.len() < opts.min_pairs {
             break;
@@ -166,6 +199,27 @@ pub fn vote(
                     .collect(),
             });
         }
+    }
+    if seeded && !groups.is_empty() {
+        let cut = descriptor_cut(
+            desc,
+            samples,
+            &d,
+            opts.descriptor_threshold,
+            opts.min_separation * diam,
+        );
+        let seeding = Seeding {
+            d: &d,
+            samples,
+            desc,
+            eps: crit.eps,
+            cut: opts.partial_descriptor_factor * cut,
+            min_separation: opts.min_separation * diam,
+            consistency: opts.consistency,
+            reach: opts.reach * median_spacing(&d, m),
+        };
+        let global = groups[0].clone();
+        groups.extend(seeded_groups(&seeding, &global, opts, diam));
     }
     let first = usize::from(!groups.is_empty());
     groups[first..].sort_by(|a, b| b.support.cmp(&a.support));

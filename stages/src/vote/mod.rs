@@ -3,6 +3,7 @@
 
 mod candidates;
 mod group;
+mod seeded;
 
 pub use candidates::{candidate_pairs, support, CandidatePair, Criteria};
-pub use group::{vote, VoteError, VoteGroup, VoteOptions, Votes};
+pub use group::{vote, PartialGrouping, VoteError, VoteGroup, VoteOptions, Votes};

@@ -1,0 +1,352 @@
+//! Partial symmetries grown from pairs of extremities (paper §III-G and Fig. 4: the legs of a
+//! four-legged shape are symmetric to one another in several overlapping ways).
+//!
+//! A part such as a leg ends in an *extremity*: a sample whose mean distance to all samples
+//! is the largest within its neighbourhood. Every two extremities with alike signatures that
+//! the global symmetry does not already swap seed a correspondence, which grows outward from
+//! the two tips over the samples: each further sample within reach of the pairs found so far,
+//! nearest a tip first, takes the partner on the other side that best keeps the distances to
+//! those pairs (the paper's criterion, `d(y, x_i) ≈ d(y′, x′_i)` and `d(y, x′_i) ≈ d(y′, x_i)`),
+//! and joins when it keeps them for `consistency` of the pairs and its signature is alike.
+//! Growth stops by itself where the two parts stop being isometric.
+
+use super::group::{VoteGroup, VoteOptions};
+use crate::descriptors::{relative_l1, Descriptor};
+
+/// What every seed shares. Distances are absolute (biharmonic units).
+pub(crate) struct Seeding<'a> {
+    /// Sample distances, `(m, m)` row-major.
+    pub d: &'a [f64],
+    /// Sample vertex ids, `(m,)`.
+    pub samples: &'a [u32],
+    /// Signatures of the vertices.
+    pub desc: &'a Descriptor,
+    /// Tolerance of the distance criterion.
+    pub eps: f64,
+    /// Largest descriptor distance (relative L1) of a pair.
+    pub cut: f64,
+    /// Pairs closer than this are near-identity.
+    pub min_separation: f64,
+    /// Fraction of the pairs so far that a joining pair must agree with.
+    pub consistency: f64,
+    /// A joining sample lies within this distance of a pair end.
+    pub reach: f64,
+}
+
+impl Seeding<'_> {
+    fn m(&self) -> usize {
+        self.samples.len()
+    }
+
+    fn at(&self, i: usize, j: usize) -> f64 {
+        self.d[i * self.m() + j]
+    }
+
+    /// Relative L1 distance of the signatures of samples `i` and `j`.
+    pub fn descriptor_distance(&self, i: usize, j: usize) -> f64 {
+        relative_l1(
+            self.desc.row(self.samples[i] as usize),
+            self.desc.row(self.samples[j] as usize),
+        )
+    }
+
+    /// Whether `(p, p′)` and `(q, q′)`, both oriented, keep each other's distances.
+    fn agree(&self, p: (usize, usize), q: (usize, usize)) -> bool {
+        (self.at(p.0, q.0) - self.at(p.1, q.1)).abs() < self.eps
+            && (self.at(p.0, q.1) - self.at(p.1, q.0)).abs() < self.eps
+    }
+
+    /// Samples (indices) whose mean distance to all samples is the largest within `radius`,
+    /// most eccentric first.
+    pub fn extremities(&self, radius: f64) -> Vec<usize> {
+        let m = self.m();
+        let ecc: Vec<f64> = (0..m)
+            .map(|i| (0..m).map(|j| self.at(i, j)).sum::<f64>() / m as f64)
+            .collect();
+        let mut out: Vec<usize> = (0..m)
+            .filter(|&i| (0..m).all(|j| j == i || self.at(i, j) >= radius || ecc[j] < ecc[i]))
+            .collect();
+        out.sort_by(|&a, &b| ecc[b].total_cmp(&ecc[a]).then(a.cmp(&b)));
+        out
+    }
+
+    /// The correspondence grown from the seed `(a, b)`, pairs oriented `(a side, b side)`.
+    pub fn grow(&self, a: usize, b: usize) -> Vec<(usize, usize)> {
+        let m = self.m();
+        let mut pairs = vec![(a, b)];
+        let mut used = vec![false; m];
+        used[a] = true;
+        used[b] = true;
+        let mut order: Vec<usize> = (0..m).filter(|&y| !used[y]).collect();
+        let tip = |y: usize| self.at(y, a).min(self.at(y, b));
+        order.sort_by(|&y, &z| tip(y).total_cmp(&tip(z)).then(y.cmp(&z)));
+        let mut changed = true;
+        while changed {
+            changed = false;
+            for &y in &order {
+                if used[y] {
+                    continue;
+                }
+                let reached = pairs
+                    .iter()
+                    .any(|&(x, x2)| self.at(y, x).min(self.at(y, x2)) < self.reach);
+                if !reached {
+                    continue;
+                }
+                if let Some(pair) = self.best_partner(y, a, b, &pairs, &used) {
+                    used[pair.0] = true;
+                    used[pair.1] = true;
+                    pairs.push(pair);
+                    changed = true;
+                }
+            }
+        }
+        self.prune(pairs)
+    }
+
+    /// The partner of `y` on the other side (nearer the other tip) that agrees with
+    /// `consistency` of `pairs` with the least total distance error, if its signature is
+    /// alike; returned oriented.
+    fn best_partner(
+        &self,
+        y: usize,
+        a: usize,
+        b: usize,
+        pairs: &[(usize, usize)],
+        used: &[bool],
+    ) -> Option<(usize, usize)> {
+        let a_side = self.at(y, a) <= self.at(y, b);
+        let need = self.consistency * pairs.len() as f64;
+        let (z, _) = (0..self.m())
+            .filter(|&z| !used[z] && z != y && self.at(y, z) >= self.min_separation)
+            .filter(|&z| (self.at(z, b) < self.at(z, a)) == a_side)
+            .filter_map(|z| {
+                let p = if a_side { (y, z) } else { (z, y) };
+                let agree = pairs.iter().filter(|&&q| self.agree(p, q)).count();
+                if (agree as f64) < need {
+                    return None;
+                }
+                let err: f64 = pairs
+                    .iter()
+                    .map(|&(x, x2)| {
+                        (self.at(p.0, x) - self.at(p.1, x2)).abs()
+                            + (self.at(p.0, x2) - self.at(p.1, x)).abs()
+                    })
+                    .sum();
+                Some((z, err))
+            })
+            .min_by(|u, v| u.1.total_cmp(&v.1).then(u.0.cmp(&v.0)))?;
+        (self.descriptor_distance(y, z) <= self.cut).then_some(if a_side { (y, z) } else { (z, y) })
+    }
+
+    /// Drops, one at a time, the pair agreeing with the fewest others until every pair agrees
+    /// with `consistency` of the others (a pair was checked against the pairs present when it
+    /// joined, not against later ones).
+    fn prune(&self, mut pairs: Vec<(usize, usize)>) -> Vec<(usize, usize)> {
+        loop {
+            let need = self.consistency * pairs.len().saturating_sub(1) as f64;
+            let worst = pairs
+                .iter()
+                .enumerate()
+                .map(|(i, &p)| {
+                    let n = pairs
+                        .iter()
+                        .enumerate()
+                        .filter(|&(j, &q)| j != i && self.agree(p, q))
+                        .count();
+                    (i, n)
+                })
+                .filter(|&(_, n)| (n as f64) < need)
+                .min_by_key(|&(i, n)| (n, i));
+            match worst {
+                Some((i, _)) => {
+                    pairs.remove(i);
+                }
+                None => return pairs,
+            }
+        }
+    }
+}
+
+/// Median distance from a sample to its nearest other sample, `d` being `(m, m)`.
+pub(crate) fn median_spacing(d: &[f64], m: usize) -> f64 {
+    let mut nn: Vec<f64> = (0..m)
+        .map(|i| {
+            (0..m)
+                .filter(|&j| j != i)
+                .map(|j| d[i * m + j])
+                .fold(f64::INFINITY, f64::min)
+        })
+        .filter(|x| x.is_finite())
+        .collect();
+    if nn.is_empty() {
+        return 0.0;
+    }
+    nn.sort_by(f64::total_cmp);
+    nn[nn.len() / 2]
+}
+
+/// One group per pair of extremities that seeds at least `opts.min_pairs` pairs: the seed's
+/// signatures alike, the seed not near-identity, not agreeing with `global_agreement` of the
+/// `global` group's pairs, and not already a pair of an earlier group. Support: the number of
+/// agreeing (ordered) pairs of pairs inside the group.
+pub(crate) fn seeded_groups(
+    s: &Seeding<'_>,
+    global: &VoteGroup,
+    opts: &VoteOptions,
+    diameter: f64,
+) -> Vec<VoteGroup> {
+    let index: std::collections::HashMap<u32, usize> =
+        s.samples.iter().enumerate().map(|(i, &v)| (v, i)).collect();
+    let g0: Vec<(usize, usize)> = global
+        .pairs
+        .iter()
+        .filter_map(|p| Some((*index.get(&p[0])?, *index.get(&p[1])?)))
+        .collect();
+    let ext = s.extremities(opts.extremity_radius * diameter);
+    let mut found: Vec<Vec<(usize, usize)>> = Vec::new();
+    for (i, &a) in ext.iter().enumerate() {
+        for &b in &ext[i + 1..] {
+            if s.at(a, b) < s.min_separation || s.descriptor_distance(a, b) > s.cut {
+                continue;
+            }
+            let agree = g0
+                .iter()
+                .filter(|&&q| q.0 != a && q.0 != b && q.1 != a && q.1 != b)
+                .filter(|&&q| s.agree((a, b), q))
+                .count();
+            if agree as f64 >= opts.global_agreement * g0.len() as f64 {
+                continue;
+            }
+            let covered = found
+                .iter()
+                .any(|g| g.iter().any(|&(x, y)| (x, y) == (a, b) || (y, x) == (a, b)));
+            if covered {
+                continue;
+            }
+            let g = s.grow(a, b);
+            if g.len() >= opts.min_pairs {
+                found.push(g);
+            }
+        }
+    }
+    found
+        .into_iter()
+        .map(|g| {
+            let support = g
+                .iter()
+                .map(|&p| g.iter().filter(|&&q| q != p && s.agree(p, q)).count())
+                .sum::<usize>();
+            VoteGroup {
+                global: false,
+                support: support as u32,
+                pairs: g
+                    .iter()
+                    .map(|&(x, y)| [s.samples[x], s.samples[y]])
+                    .collect(),
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A star of four unit legs from a centre, samples at 0.25, 0.5, 0.75 and 1 (the tips)
+    /// along each, plus the centre; distances along the star. Returns `(d, leg, t)`.
+    fn star() -> (Vec<f64>, Vec<Option<usize>>, Vec<f64>) {
+        let mut leg = vec![None];
+        let mut t: Vec<f64> = vec![0.0];
+        for l in 0..4 {
+            for s in [0.25, 0.5, 0.75, 1.0] {
+                leg.push(Some(l));
+                t.push(s);
+            }
+        }
+        let m = leg.len();
+        let mut d = vec![0.0; m * m];
+        for i in 0..m {
+            for j in 0..m {
+                d[i * m + j] = match (leg[i], leg[j]) {
+                    (Some(a), Some(b)) if a == b => (t[i] - t[j]).abs(),
+                    _ => t[i] + t[j],
+                };
+            }
+        }
+        (d, leg, t)
+    }
+
+    #[test]
+    fn every_pair_of_legs_not_swapped_by_the_global_symmetry_grows_into_an_exact_partial_one() {
+        let (d, leg, t) = star();
+        let m = leg.len();
+        let samples: Vec<u32> = (0..m as u32).collect();
+        let desc = Descriptor {
+            kind: "wks".into(),
+            n_verts: m,
+            dim: 2,
+            values: vec![1.0; 2 * m],
+            scales: vec![0.0, 1.0],
+        };
+        let s = Seeding {
+            d: &d,
+            samples: &samples,
+            desc: &desc,
+            eps: 1e-9,
+            cut: 0.1,
+            min_separation: 0.1,
+            consistency: 0.8,
+            reach: 0.3,
+        };
+        let tips: Vec<usize> = (0..m).filter(|&i| t[i] == 1.0).collect();
+        let mut ext = s.extremities(0.6);
+        ext.sort_unstable();
+        assert_eq!(ext, tips, "the extremities are the four tips");
+        // The global symmetry swaps legs 0 ↔ 1 and 2 ↔ 3.
+        let sample = |l: usize, x: f64| (0..m).find(|&i| leg[i] == Some(l) && t[i] == x).unwrap();
+        let global = VoteGroup {
+            global: true,
+            support: 0,
+            pairs: [0.25, 0.5, 0.75, 1.0]
+                .iter()
+                .flat_map(|&x| {
+                    [(0, 1), (2, 3)].map(|(a, b)| [sample(a, x) as u32, sample(b, x) as u32])
+                })
+                .collect(),
+        };
+        // Extremities within 0.3 × the diameter (2): the tips only.
+        let opts = VoteOptions {
+            extremity_radius: 0.3,
+            ..VoteOptions::default()
+        };
+        let groups = seeded_groups(&s, &global, &opts, 2.0);
+        let mut related: Vec<(usize, usize)> = Vec::new();
+        for g in &groups {
+            // Exact: every pair keeps every other pair's distances, and pairs join samples at
+            // the same height of two different legs.
+            for p in &g.pairs {
+                let (a, b) = (p[0] as usize, p[1] as usize);
+                assert_eq!(t[a], t[b], "pair {p:?} joins different heights");
+                assert_ne!(leg[a], leg[b]);
+                for q in &g.pairs {
+                    let (x, y) = (q[0] as usize, q[1] as usize);
+                    assert!((d[a * m + x] - d[b * m + y]).abs() < 1e-12);
+                    assert!((d[a * m + y] - d[b * m + x]).abs() < 1e-12);
+                }
+                if t[a] == 1.0 {
+                    let (la, lb) = (leg[a].unwrap(), leg[b].unwrap());
+                    related.push((la.min(lb), la.max(lb)));
+                }
+            }
+        }
+        related.sort_unstable();
+        related.dedup();
+        // Tips swapped by the global symmetry never seed; the four other leg pairs are found.
+        assert_eq!(
+            related,
+            vec![(0, 2), (0, 3), (1, 2), (1, 3)],
+            "groups {groups:?}"
+        );
+    }
+}
