@@ -64,7 +64,7 @@ pub struct PartialMap {
     pub map: Vec<i32>,
     /// The region's vertices, ascending.
     pub region: Vec<u32>,
-    /// Its radius (biharmonic units).
+    /// Its radius (biharmonic units) for `PartialRegion::Grown`; 0 for `Cells`.
     pub radius: f64,
     /// Distortion measured on the probes of the final region.
     pub probe_distortion: f64,
@@ -161,6 +161,7 @@ pub fn partial_map(
                 .filter(|&v| ends.contains(&cell[v as usize]))
                 .collect();
             probe_distortion = probe_of(&region);
+            radius = 0.0;
             0
         }
         PartialRegion::Grown => {

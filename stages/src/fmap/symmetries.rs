@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::fit::fit_map;
-use super::partial::{distortion, partial_map, probes, PartialOptions};
+use super::partial::{distortion, partial_map, probes, PartialOptions, PartialRegion};
 use super::zoomout::{global_map, ZoomOutOptions};
 use crate::bdm::Embedding;
 use crate::eigs::Spectrum;
@@ -156,12 +156,20 @@ pub fn symmetry_maps(
                     fmap,
                     k,
                     map: p.map,
-                    notes: vec![format!(
-                        "region of {} vertices, radius {:.4}, probe distortion {:.4}",
-                        p.region.len(),
-                        p.radius,
-                        p.probe_distortion
-                    )],
+                    notes: vec![match opts.partial.region {
+                        PartialRegion::Cells => format!(
+                            "region of {} vertices (the cells of the pairs' samples), probe \
+                             distortion {:.4}",
+                            p.region.len(),
+                            p.probe_distortion
+                        ),
+                        PartialRegion::Grown => format!(
+                            "region of {} vertices, radius {:.4}, probe distortion {:.4}",
+                            p.region.len(),
+                            p.radius,
+                            p.probe_distortion
+                        ),
+                    }],
                 }
             };
             tracing::debug!(

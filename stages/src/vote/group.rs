@@ -166,7 +166,7 @@ pub fn vote(
     let mut groups = Vec::new();
     let mut alive: Vec<bool> = vec![true; kept.len()];
     let seeded = opts.partial == PartialGrouping::Seeded;
-    while groups.len() < opts.max_symmetries && !(seeded && !groups.is_empty()) {
+    while groups.len() < opts.max_symmetries && (!seeded || groups.is_empty()) {
         let idx: Vec<usize> = (0..kept.len()).filter(|&i| alive[i]).collect();
         if idx.len() < opts.min_pairs {
             break;
