@@ -1,7 +1,6 @@
 //! The map of a partial symmetry (paper §III-H: "a local region around each point"). The
-//! region is, by default, the cells of the voted samples (every vertex whose nearest sample
-//! along the edges is an end of a pair: the votes already stop where the parts stop being
-//! isometric), or else the vertices within biharmonic radius `r` of the voted pairs, grown by
+//! region is, by default, the vertices within the cover radius of the voted samples (the
+//! votes already stop where the parts stop being isometric), or else the vertices within biharmonic radius `r` of the voted pairs, grown by
 //! a factor while the map stays isometric. Inside it, `T(v)` is the vertex whose distances to the
 //! swapped landmarks best match `v`'s distances to the landmarks (`d(v, x_i) ≈ d(Tv, x′_i)` and
 //! `d(v, x′_i) ≈ d(Tv, x_i)`, which an isometric involution satisfies exactly). Vertices outside
@@ -16,8 +15,12 @@ use crate::geodesic::EdgeGraph;
 /// Which vertices a partial symmetry is defined on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum PartialRegion {
-    /// The sample cells (nearest sample along the edges) of the pairs' ends.
-    Cells,
+    /// The vertices within the cover radius of the pairs' ends: the largest biharmonic
+    /// distance from a pair end to a vertex of its sample cell (nearest sample along the
+    /// edges). The cells themselves are ragged and move with the sampling; balls of their
+    /// cover radius are steadier (Fig. 7 repeatability at overlap 0.75: 0.58–0.92 against
+    /// 0–0.40 for the bare cells on the quick set).
+    Cover,
     /// A biharmonic ball around the pairs' ends grown while the map stays isometric
     /// (`r0`, `growth`, `max_steps`, `max_distortion`).
     Grown,
@@ -47,7 +50,7 @@ pub struct PartialOptions {
 impl Default for PartialOptions {
     fn default() -> Self {
         Self {
-            region: PartialRegion::Cells,
+            region: PartialRegion::Cover,
             r0: 0.08,
             growth: 1.25,
             max_steps: 10,
@@ -64,7 +67,7 @@ pub struct PartialMap {
     pub map: Vec<i32>,
     /// The region's vertices, ascending.
     pub region: Vec<u32>,
-    /// Its radius (biharmonic units) for `PartialRegion::Grown`; 0 for `Cells`.
+    /// Its radius (biharmonic units): the grown ball's, or the cover radius.
     pub radius: f64,
     /// Distortion measured on the probes of the final region.
     pub probe_distortion: f64,
@@ -126,7 +129,7 @@ pub(crate) fn probes(region: &[u32], count: usize) -> Vec<u32> {
 /// The partial map of the symmetry swapping `pairs`.
 /// `graph` is the mesh's edge graph (used on regions larger than `opts.exact_max`); `cell`
 /// gives every vertex's nearest sample vertex along the edges (`u32::MAX` if none), `(n_verts,)`,
-/// and is read for `PartialRegion::Cells`.
+/// and is read for `PartialRegion::Cover`.
 pub fn partial_map(
     emb: &Embedding,
     graph: &EdgeGraph,
@@ -155,13 +158,15 @@ pub fn partial_map(
     };
     let mut probe_distortion;
     let steps = match opts.region {
-        PartialRegion::Cells => {
+        PartialRegion::Cover => {
             let ends: std::collections::HashSet<u32> = pairs.iter().flatten().copied().collect();
-            region = (0..n as u32)
-                .filter(|&v| ends.contains(&cell[v as usize]))
-                .collect();
+            // The cells' covering radius: the farthest a cell vertex is from its pair end.
+            radius = (0..n)
+                .filter(|&v| ends.contains(&cell[v]))
+                .map(|v| near[v])
+                .fold(0.0, f64::max);
+            region = region_at(radius * (1.0 + 1e-12));
             probe_distortion = probe_of(&region);
-            radius = 0.0;
             0
         }
         PartialRegion::Grown => {

@@ -110,7 +110,7 @@ pub fn symmetry_maps(
     let n = spec.n_verts;
     let mass = vertex_areas(mesh);
     let graph = crate::geodesic::EdgeGraph::new(mesh);
-    // Every vertex's nearest sample along the edges (the cells of `PartialRegion::Cells`).
+    // Every vertex's nearest sample along the edges (the cells of `PartialRegion::Cover`).
     let cell: Vec<u32> = graph
         .voronoi(&votes.samples)
         .into_iter()
@@ -157,10 +157,11 @@ pub fn symmetry_maps(
                     k,
                     map: p.map,
                     notes: vec![match opts.partial.region {
-                        PartialRegion::Cells => format!(
-                            "region of {} vertices (the cells of the pairs' samples), probe \
-                             distortion {:.4}",
+                        PartialRegion::Cover => format!(
+                            "region of {} vertices (within the cover radius {:.4} of the \
+                             pairs' samples), probe distortion {:.4}",
                             p.region.len(),
+                            p.radius,
                             p.probe_distortion
                         ),
                         PartialRegion::Grown => format!(
