@@ -31,6 +31,7 @@ pub fn symmetries_json(mesh: &str, source: &str, report: &SymmetryReport) -> ser
                 "support": s.support,
                 "coverage": s.coverage,
                 "distortion": s.distortion,
+                "fixed": s.fixed,
                 "offdiag_score": s.offdiag_score,
                 "cluster": s.cluster,
                 "k": s.k,

@@ -3,7 +3,7 @@
 //! visibly when absent, fails under `SYMFLOW_REQUIRE_DATA=1`.
 //!
 //! The issue's targets are asserted where met. Where they are not yet met (FAUST mean 0.020,
-//! every SHREC'07 and TOSCA high-resolution shape ≥ 99% under 0.25), the test pins the level
+//! every SHREC'07 shape ≥ 99% under 0.25), the test pins the level
 //! reached today so it cannot regress, and says so; the issue stays open for them.
 
 use std::path::{Path, PathBuf};
@@ -164,8 +164,8 @@ fn tosca_hires_landmarks_mapped_to_the_right_side() {
         s.len() - f.len(),
         s.len()
     );
-    // Target: every mesh. Pinned: one below (cat4 today).
-    assert!(f.len() <= 1, "meshes under 99%: {f:?}");
+    // Target: every mesh.
+    assert!(f.is_empty(), "meshes under 99%: {f:?}");
 }
 
 #[test]

@@ -94,20 +94,27 @@ fn voted_pairs_meet_the_papers_necessary_conditions() {
     let cut = opts.descriptor_threshold * nearest[nearest.len() / 2];
     let index = |v: u32| s.iter().position(|&x| x == v).unwrap() as u32;
     let dm = d.embedding.distance_matrix(s);
-    for g in &d.votes.groups {
+    for (gi, g) in d.votes.groups.iter().enumerate() {
+        // Every group is pruned to `consistency`, except a further global candidate (a grown
+        // group with the global pairs agreeing with half of it), which is not pruned.
+        let bar = if g.global && gi > 0 {
+            0.0
+        } else {
+            opts.consistency
+        };
         for p in &g.pairs {
             // Local intrinsic geometry criterion: WKS(x) ≈ WKS(x′).
             let w = relative_l1(
                 d.descriptor.row(p[0] as usize),
                 d.descriptor.row(p[1] as usize),
             );
-            // Partial pairs are held to the looser cut of their parts.
-            let bar = if g.global {
+            // Pairs of grown groups are held to the looser cut of their parts.
+            let wbar = if gi == 0 {
                 cut
             } else {
                 opts.partial_descriptor_factor * cut
             };
-            assert!(w <= bar, "pair {p:?}: WKS distance {w} above {bar}");
+            assert!(w <= wbar, "pair {p:?}: WKS distance {w} above {wbar}");
             assert!(
                 d.embedding.dist(p[0] as usize, p[1] as usize)
                     >= opts.min_separation * d.embedding.diameter
@@ -129,7 +136,7 @@ fn voted_pairs_meet_the_papers_necessary_conditions() {
                 })
                 .count();
             assert!(
-                agree as f64 >= opts.consistency * (g.pairs.len() - 1) as f64,
+                agree as f64 >= bar * (g.pairs.len() - 1) as f64,
                 "pair {p:?} agrees with {agree} of {} others",
                 g.pairs.len() - 1
             );

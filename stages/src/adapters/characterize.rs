@@ -12,7 +12,7 @@ pub struct CharacterizeStage {
 
 impl Stage for CharacterizeStage {
     const KIND: &'static str = "characterize";
-    const VERSION: u32 = 3;
+    const VERSION: u32 = 4;
     const DOC: &'static str =
         "off-diagonality ⟨W,|C|⟩/Σ|C| per symmetry, 1-D symmetry space clusters, distortion, coverage";
     const INPUTS: &'static [Port] = &[
@@ -31,6 +31,12 @@ impl Stage for CharacterizeStage {
             return Err(ParamsError::invalid(
                 "distortion_probes",
                 "must be at least 2",
+            ));
+        }
+        if !(opts.fixed_radius >= 0.0) || !(0.0..=1.0).contains(&opts.max_fixed) {
+            return Err(ParamsError::invalid(
+                "fixed_radius",
+                "fixed_radius must be ≥ 0 and max_fixed in [0, 1]",
             ));
         }
         Ok(Self { opts })

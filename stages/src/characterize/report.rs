@@ -16,6 +16,14 @@ pub struct CharacterizeOptions {
     pub cluster_gap: f64,
     /// Region vertices (evenly spaced) whose pairwise distances measure distortion.
     pub distortion_probes: usize,
+    /// A vertex is (nearly) fixed when its image is within this fraction of the biharmonic
+    /// diameter of it.
+    pub fixed_radius: f64,
+    /// A global map fixing more than this area fraction is not a reflection of the whole
+    /// shape (a reflection fixes a thin band along its plane; a map that fell into the
+    /// identity on some limbs fixes those limbs): it is ordered after the global maps that
+    /// fix less, whatever its distortion.
+    pub max_fixed: f64,
 }
 
 impl Default for CharacterizeOptions {
@@ -23,6 +31,8 @@ impl Default for CharacterizeOptions {
         Self {
             cluster_gap: 0.05,
             distortion_probes: 200,
+            fixed_radius: 0.01,
+            max_fixed: 0.2,
         }
     }
 }
@@ -41,6 +51,8 @@ pub struct CharacterizedSymmetry {
     /// Mean `|d(a,b) − d(Ta,Tb)| / diameter` over pairs of probe vertices of the region
     /// (biharmonic distance, the paper's intrinsic distance).
     pub distortion: f64,
+    /// Area fraction of the shape whose image is within `fixed_radius` of itself.
+    pub fixed: f64,
     /// Off-diagonality `⟨W, |C|⟩ / Σ|C|`, the point in the symmetry space.
     pub offdiag_score: f64,
     /// Cluster in the symmetry space.
@@ -96,6 +108,14 @@ pub fn characterize(
                 support: s.support,
                 coverage: region.iter().map(|&v| area[v as usize]).sum(),
                 distortion: distortion(emb, &probes, &images),
+                fixed: region
+                    .iter()
+                    .filter(|&&v| {
+                        emb.dist(v as usize, s.map[v as usize] as usize)
+                            < opts.fixed_radius * emb.diameter
+                    })
+                    .map(|&v| area[v as usize])
+                    .sum(),
                 offdiag_score: offdiag_score(&s.fmap, s.k),
                 cluster: 0,
                 pairs: s.pairs.clone(),
@@ -106,14 +126,16 @@ pub fn characterize(
             }
         })
         .collect();
-    // Globals first, the most isometric (lowest distortion) one as id 0; partials by support.
+    // Globals first: those fixing at most `max_fixed` of the area before the others, each
+    // set by distortion (the most isometric reflection is id 0); partials by support.
     out.sort_by(|a, b| {
         let (ga, gb) = (
             a.kind == SymmetryKind::Global,
             b.kind == SymmetryKind::Global,
         );
         gb.cmp(&ga).then(if ga && gb {
-            a.distortion.total_cmp(&b.distortion)
+            let (fa, fb) = (a.fixed > opts.max_fixed, b.fixed > opts.max_fixed);
+            fa.cmp(&fb).then(a.distortion.total_cmp(&b.distortion))
         } else {
             b.support.cmp(&a.support)
         })

@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::candidates::{candidate_pairs, descriptor_cut, support, CandidatePair, Criteria};
-use super::seeded::{median_spacing, seeded_groups, Seeding};
+use super::seeded::{global_candidates, median_spacing, seeded_groups, Seeding};
 use crate::bdm::Embedding;
 use crate::descriptors::Descriptor;
 use crate::mesh::UnionFind;
@@ -50,6 +50,12 @@ pub struct VoteOptions {
     /// `Seeded`: a seed agreeing with this fraction of the global group's pairs is part of the
     /// global symmetry and skipped.
     pub global_agreement: f64,
+    /// `Seeded`: a grown group that this fraction of the global group's pairs agree with (each
+    /// with half of its pairs) is the global symmetry seen from one part, where the global
+    /// group went wrong elsewhere: together with those pairs it becomes a further global
+    /// candidate (its map is made like the first's, and `characterize` keeps the better one as
+    /// id 0). 0 turns this off.
+    pub merge_global: f64,
 }
 
 /// How `vote` finds partial symmetries.
@@ -79,6 +85,7 @@ impl Default for VoteOptions {
             partial_descriptor_factor: 1.5,
             reach: 3.0,
             global_agreement: 0.5,
+            merge_global: 0.5,
         }
     }
 }
@@ -219,7 +226,13 @@ pub fn vote(
             reach: opts.reach * median_spacing(&d, m),
         };
         let global = groups[0].clone();
-        groups.extend(seeded_groups(&seeding, &global, opts, diam));
+        let partial = seeded_groups(&seeding, &global, opts, diam);
+        groups.extend(global_candidates(
+            &seeding,
+            &global,
+            partial,
+            opts.merge_global,
+        ));
     }
     let first = usize::from(!groups.is_empty());
     groups[first..].sort_by(|a, b| b.support.cmp(&a.support));

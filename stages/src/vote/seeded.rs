@@ -168,6 +168,78 @@ impl Seeding<'_> {
     }
 }
 
+/// Sample-index pairs of `g`, dropping pairs of vertices that are not samples.
+fn sample_pairs(s: &Seeding<'_>, g: &VoteGroup) -> Vec<(usize, usize)> {
+    let index: std::collections::HashMap<u32, usize> =
+        s.samples.iter().enumerate().map(|(i, &v)| (v, i)).collect();
+    g.pairs
+        .iter()
+        .filter_map(|p| Some((*index.get(&p[0])?, *index.get(&p[1])?)))
+        .collect()
+}
+
+/// The partial groups, each grown group that at least `merge` of the `global` group's pairs
+/// agree with (each with half of its pairs) replaced by a further global candidate: its pairs
+/// and those global pairs (not pruned further: on SHREC'07 162 and TOSCA cat4 pruning them to
+/// mutual agreement with half of the others lost the part that made the candidate right). A global
+/// group that went wrong on some part (say, the identity on the arms) still agrees with a
+/// group grown from the two hands on the parts it got right. Candidates come first.
+pub(crate) fn global_candidates(
+    s: &Seeding<'_>,
+    global: &VoteGroup,
+    partial: Vec<VoteGroup>,
+    merge: f64,
+) -> Vec<VoteGroup> {
+    let g0 = sample_pairs(s, global);
+    let agrees = |p: (usize, usize), q: (usize, usize)| {
+        p.0 != q.0 && p.0 != q.1 && p.1 != q.0 && p.1 != q.1 && s.agree(p, q)
+    };
+    let (mut candidates, mut rest) = (Vec::new(), Vec::new());
+    for g in partial {
+        let pp = sample_pairs(s, &g);
+        let kept: Vec<(usize, usize)> = g0
+            .iter()
+            .copied()
+            .filter(|&q| {
+                let n = pp.iter().filter(|&&p| agrees(p, q)).count();
+                n as f64 >= 0.5 * pp.len() as f64
+            })
+            .collect();
+        let merges = merge > 0.0
+            && !g0.is_empty()
+            && kept.len() < g0.len()
+            && kept.len() as f64 >= merge * g0.len() as f64;
+        if !merges {
+            rest.push(g);
+            continue;
+        }
+        let mut used = vec![false; s.m()];
+        let mut pairs: Vec<(usize, usize)> = Vec::new();
+        for (a, b) in pp.into_iter().chain(kept) {
+            if !used[a] && !used[b] {
+                used[a] = true;
+                used[b] = true;
+                pairs.push((a, b));
+            }
+        }
+        tracing::debug!(
+            pairs = pairs.len(),
+            global = g0.len(),
+            "a grown group agrees with the global group: a further global candidate"
+        );
+        candidates.push(VoteGroup {
+            global: true,
+            support: global.support + g.support,
+            pairs: pairs
+                .iter()
+                .map(|&(x, y)| [s.samples[x], s.samples[y]])
+                .collect(),
+        });
+    }
+    candidates.extend(rest);
+    candidates
+}
+
 /// Median distance from a sample to its nearest other sample, `d` being `(m, m)`.
 pub(crate) fn median_spacing(d: &[f64], m: usize) -> f64 {
     let mut nn: Vec<f64> = (0..m)
@@ -196,13 +268,7 @@ pub(crate) fn seeded_groups(
     opts: &VoteOptions,
     diameter: f64,
 ) -> Vec<VoteGroup> {
-    let index: std::collections::HashMap<u32, usize> =
-        s.samples.iter().enumerate().map(|(i, &v)| (v, i)).collect();
-    let g0: Vec<(usize, usize)> = global
-        .pairs
-        .iter()
-        .filter_map(|p| Some((*index.get(&p[0])?, *index.get(&p[1])?)))
-        .collect();
+    let g0 = sample_pairs(s, global);
     let ext = s.extremities(opts.extremity_radius * diameter);
     let mut found: Vec<Vec<(usize, usize)>> = Vec::new();
     for (i, &a) in ext.iter().enumerate() {
@@ -348,5 +414,70 @@ mod tests {
             vec![(0, 2), (0, 3), (1, 2), (1, 3)],
             "groups {groups:?}"
         );
+    }
+
+    #[test]
+    fn a_grown_group_agreeing_with_most_of_a_wrong_global_group_becomes_a_global_candidate() {
+        let (d, leg, t) = star();
+        let m = leg.len();
+        let samples: Vec<u32> = (0..m as u32).collect();
+        let desc = Descriptor {
+            kind: "wks".into(),
+            n_verts: m,
+            dim: 1,
+            values: vec![1.0; m],
+            scales: vec![0.0],
+        };
+        let s = Seeding {
+            d: &d,
+            samples: &samples,
+            desc: &desc,
+            eps: 1e-9,
+            cut: 0.1,
+            min_separation: 0.1,
+            consistency: 0.8,
+            reach: 0.3,
+        };
+        let at =
+            |l: usize, x: f64| (0..m).find(|&i| leg[i] == Some(l) && t[i] == x).unwrap() as u32;
+        // The reflection swaps legs 0 and 1 and legs 2 and 3. The global group has it on legs
+        // 0 and 1, and one wrong pair on leg 2 (a slide along it).
+        let global = VoteGroup {
+            global: true,
+            support: 10,
+            pairs: vec![
+                [at(0, 1.0), at(1, 1.0)],
+                [at(0, 0.75), at(1, 0.75)],
+                [at(0, 0.5), at(1, 0.5)],
+                [at(2, 0.25), at(2, 1.0)],
+            ],
+        };
+        // Grown from the tips of legs 2 and 3: the reflection there.
+        let reflection = VoteGroup {
+            global: false,
+            support: 5,
+            pairs: [0.5, 0.75, 1.0].map(|x| [at(2, x), at(3, x)]).to_vec(),
+        };
+        // Grown from the tips of legs 0 and 2: another symmetry, left partial.
+        let other = VoteGroup {
+            global: false,
+            support: 4,
+            pairs: [0.75, 1.0].map(|x| [at(0, x), at(2, x)]).to_vec(),
+        };
+        let out = global_candidates(&s, &global, vec![other.clone(), reflection.clone()], 0.5);
+        assert_eq!(out.len(), 2);
+        let cand = &out[0];
+        assert!(cand.global);
+        assert_eq!(cand.support, 15);
+        let mut want: Vec<[u32; 2]> = reflection.pairs.clone();
+        want.extend_from_slice(&global.pairs[..3]);
+        let mut got = cand.pairs.clone();
+        want.sort_unstable();
+        got.sort_unstable();
+        assert_eq!(got, want, "the wrong pair is left out, the rest merged");
+        assert_eq!(out[1], other);
+        // Off: nothing merges.
+        let off = global_candidates(&s, &global, vec![reflection.clone()], 0.0);
+        assert_eq!(off, vec![reflection]);
     }
 }
