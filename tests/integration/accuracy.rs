@@ -145,7 +145,7 @@ fn shrec07_reflection_classes_mostly_mapped() {
     );
     // Target: every mesh. Pinned at the level reached.
     assert!(
-        s.len() - f.len() >= 16,
+        s.len() - f.len() >= 19,
         "only {} of {} meshes pass: {f:?}",
         s.len() - f.len(),
         s.len()

@@ -51,11 +51,14 @@ pub struct VoteOptions {
     /// global symmetry and skipped.
     pub global_agreement: f64,
     /// `Seeded`: a grown group that this fraction of the global group's pairs agree with (each
-    /// with half of its pairs) is the global symmetry seen from one part, where the global
+    /// with half of its pairs) may be the global symmetry seen from one part, where the global
     /// group went wrong elsewhere: together with those pairs it becomes a further global
     /// candidate (its map is made like the first's, and `characterize` keeps the better one as
-    /// id 0). 0 turns this off.
+    /// id 0). 0 turns this off. At 0.15, SHREC'07 3 (whose global group keeps only 6 of 34
+    /// pairs agreeing with the arms' reflection) is mapped; at 0.5 it was not.
     pub merge_global: f64,
+    /// `Seeded`: at most this many further global candidates (each costs one more global map).
+    pub max_global_candidates: usize,
 }
 
 /// How `vote` finds partial symmetries.
@@ -85,7 +88,8 @@ impl Default for VoteOptions {
             partial_descriptor_factor: 1.5,
             reach: 3.0,
             global_agreement: 0.5,
-            merge_global: 0.5,
+            merge_global: 0.15,
+            max_global_candidates: 2,
         }
     }
 }
@@ -232,6 +236,7 @@ pub fn vote(
             &global,
             partial,
             opts.merge_global,
+            opts.max_global_candidates,
         ));
     }
     let first = usize::from(!groups.is_empty());

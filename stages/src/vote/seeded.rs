@@ -179,7 +179,8 @@ fn sample_pairs(s: &Seeding<'_>, g: &VoteGroup) -> Vec<(usize, usize)> {
 }
 
 /// The partial groups, each grown group that at least `merge` of the `global` group's pairs
-/// agree with (each with half of its pairs) replaced by a further global candidate: its pairs
+/// agree with (each with half of its pairs; at most `max_candidates` groups, those most of
+/// the global pairs agree with first) replaced by a further global candidate: its pairs
 /// and those global pairs (not pruned further: on SHREC'07 162 and TOSCA cat4 pruning them to
 /// mutual agreement with half of the others lost the part that made the candidate right). A global
 /// group that went wrong on some part (say, the identity on the arms) still agrees with a
@@ -189,33 +190,49 @@ pub(crate) fn global_candidates(
     global: &VoteGroup,
     partial: Vec<VoteGroup>,
     merge: f64,
+    max_candidates: usize,
 ) -> Vec<VoteGroup> {
     let g0 = sample_pairs(s, global);
     let agrees = |p: (usize, usize), q: (usize, usize)| {
         p.0 != q.0 && p.0 != q.1 && p.1 != q.0 && p.1 != q.1 && s.agree(p, q)
     };
+    // For every grown group, the global pairs agreeing with half of its pairs.
+    let kept: Vec<Vec<(usize, usize)>> = partial
+        .iter()
+        .map(|g| {
+            let pp = sample_pairs(s, g);
+            g0.iter()
+                .copied()
+                .filter(|&q| {
+                    let n = pp.iter().filter(|&&p| agrees(p, q)).count();
+                    n as f64 >= 0.5 * pp.len() as f64
+                })
+                .collect()
+        })
+        .collect();
+    let mut eligible: Vec<usize> = (0..partial.len())
+        .filter(|&i| {
+            merge > 0.0
+                && !g0.is_empty()
+                && kept[i].len() < g0.len()
+                && kept[i].len() as f64 >= merge * g0.len() as f64
+        })
+        .collect();
+    // The groups that most of the global pairs agree with first.
+    eligible.sort_by_key(|&i| (std::cmp::Reverse(kept[i].len()), i));
+    eligible.truncate(max_candidates);
     let (mut candidates, mut rest) = (Vec::new(), Vec::new());
-    for g in partial {
-        let pp = sample_pairs(s, &g);
-        let kept: Vec<(usize, usize)> = g0
-            .iter()
-            .copied()
-            .filter(|&q| {
-                let n = pp.iter().filter(|&&p| agrees(p, q)).count();
-                n as f64 >= 0.5 * pp.len() as f64
-            })
-            .collect();
-        let merges = merge > 0.0
-            && !g0.is_empty()
-            && kept.len() < g0.len()
-            && kept.len() as f64 >= merge * g0.len() as f64;
-        if !merges {
+    for (i, g) in partial.into_iter().enumerate() {
+        if !eligible.contains(&i) {
             rest.push(g);
             continue;
         }
         let mut used = vec![false; s.m()];
         let mut pairs: Vec<(usize, usize)> = Vec::new();
-        for (a, b) in pp.into_iter().chain(kept) {
+        for (a, b) in sample_pairs(s, &g)
+            .into_iter()
+            .chain(kept[i].iter().copied())
+        {
             if !used[a] && !used[b] {
                 used[a] = true;
                 used[b] = true;
@@ -224,6 +241,7 @@ pub(crate) fn global_candidates(
         }
         tracing::debug!(
             pairs = pairs.len(),
+            agreeing = kept[i].len(),
             global = g0.len(),
             "a grown group agrees with the global group: a further global candidate"
         );
@@ -464,7 +482,7 @@ mod tests {
             support: 4,
             pairs: [0.75, 1.0].map(|x| [at(0, x), at(2, x)]).to_vec(),
         };
-        let out = global_candidates(&s, &global, vec![other.clone(), reflection.clone()], 0.5);
+        let out = global_candidates(&s, &global, vec![other.clone(), reflection.clone()], 0.5, 2);
         assert_eq!(out.len(), 2);
         let cand = &out[0];
         assert!(cand.global);
@@ -476,8 +494,10 @@ mod tests {
         got.sort_unstable();
         assert_eq!(got, want, "the wrong pair is left out, the rest merged");
         assert_eq!(out[1], other);
-        // Off: nothing merges.
-        let off = global_candidates(&s, &global, vec![reflection.clone()], 0.0);
-        assert_eq!(off, vec![reflection]);
+        // Off, or no candidate allowed: nothing merges.
+        let off = global_candidates(&s, &global, vec![reflection.clone()], 0.0, 2);
+        assert_eq!(off, vec![reflection.clone()]);
+        let none = global_candidates(&s, &global, vec![reflection.clone()], 0.5, 0);
+        assert_eq!(none, vec![reflection]);
     }
 }
