@@ -19,7 +19,7 @@ pub enum PartialRegion {
     /// distance from a pair end to a vertex of its sample cell (nearest sample along the
     /// edges). The cells themselves are ragged and move with the sampling; balls of their
     /// cover radius are steadier (Fig. 7 repeatability at overlap 0.75: 0.64–1.00 against
-    /// 0–0.40 for the bare cells on the quick set).
+    /// 0–0.40 for the bare cells, over the four shapes of `bench paper --exp fig7`).
     Cover,
     /// A biharmonic ball around the pairs' ends grown while the map stays isometric
     /// (`r0`, `growth`, `max_steps`, `max_distortion`).
