@@ -1,10 +1,10 @@
 //! The map of a partial symmetry (paper §III-H: "a local region around each point"). The
 //! region is, by default, the vertices within the cover radius of the voted samples (the
-//! votes already stop where the parts stop being isometric), or else the vertices within biharmonic radius `r` of the voted pairs, grown by
-//! a factor while the map stays isometric. Inside it, `T(v)` is the vertex whose distances to the
-//! swapped landmarks best match `v`'s distances to the landmarks (`d(v, x_i) ≈ d(Tv, x′_i)` and
-//! `d(v, x′_i) ≈ d(Tv, x_i)`, which an isometric involution satisfies exactly). Vertices outside
-//! the region map to −1.
+//! votes already stop where the parts stop being isometric), or else the vertices within
+//! biharmonic radius `r` of the voted pairs, grown by a factor while the map stays isometric.
+//! Inside it, `T(v)` is the vertex whose distances to the swapped landmarks best match `v`'s
+//! distances to the landmarks (`d(v, x_i) ≈ d(Tv, x′_i)` and `d(v, x′_i) ≈ d(Tv, x_i)`, which
+//! an isometric involution satisfies exactly). Vertices outside the region map to −1.
 
 use serde::{Deserialize, Serialize};
 
@@ -149,31 +149,25 @@ pub fn partial_map(
     let lm = Landmarks { dist, p };
     let region_at =
         |r: f64| -> Vec<u32> { (0..n as u32).filter(|&v| near[v as usize] < r).collect() };
-    let mut radius = opts.r0 * emb.diameter;
-    let mut region = region_at(radius);
     let probe_of = |region: &[u32]| {
         let pr = probes(region, opts.probe);
         let img = lm.map(&pr, region);
         distortion(emb, &pr, &img)
     };
-    let mut probe_distortion;
-    let steps = match opts.region {
+    let (mut radius, steps) = match opts.region {
         PartialRegion::Cover => {
             let ends: std::collections::HashSet<u32> = pairs.iter().flatten().copied().collect();
-            // The cells' covering radius: the farthest a cell vertex is from its pair end.
-            radius = (0..n)
+            // The cells' cover radius: the farthest a cell vertex is from the pair ends.
+            let r = (0..n)
                 .filter(|&v| ends.contains(&cell[v]))
                 .map(|v| near[v])
                 .fold(0.0, f64::max);
-            region = region_at(radius * (1.0 + 1e-12));
-            probe_distortion = probe_of(&region);
-            0
+            (r * (1.0 + 1e-12), 0)
         }
-        PartialRegion::Grown => {
-            probe_distortion = probe_of(&region);
-            opts.max_steps
-        }
+        PartialRegion::Grown => (opts.r0 * emb.diameter, opts.max_steps),
     };
+    let mut region = region_at(radius);
+    let mut probe_distortion = probe_of(&region);
     for _ in 0..steps {
         if region.len() == n {
             break;

@@ -196,11 +196,11 @@ pub(crate) fn global_candidates(
     let agrees = |p: (usize, usize), q: (usize, usize)| {
         p.0 != q.0 && p.0 != q.1 && p.1 != q.0 && p.1 != q.1 && s.agree(p, q)
     };
-    // For every grown group, the global pairs agreeing with half of its pairs.
-    let kept: Vec<Vec<(usize, usize)>> = partial
+    // For every grown group, its pairs and the global pairs agreeing with half of them.
+    let own: Vec<Vec<(usize, usize)>> = partial.iter().map(|g| sample_pairs(s, g)).collect();
+    let kept: Vec<Vec<(usize, usize)>> = own
         .iter()
-        .map(|g| {
-            let pp = sample_pairs(s, g);
+        .map(|pp| {
             g0.iter()
                 .copied()
                 .filter(|&q| {
@@ -229,10 +229,7 @@ pub(crate) fn global_candidates(
         }
         let mut used = vec![false; s.m()];
         let mut pairs: Vec<(usize, usize)> = Vec::new();
-        for (a, b) in sample_pairs(s, &g)
-            .into_iter()
-            .chain(kept[i].iter().copied())
-        {
+        for &(a, b) in own[i].iter().chain(&kept[i]) {
             if !used[a] && !used[b] {
                 used[a] = true;
                 used[b] = true;
@@ -338,65 +335,91 @@ mod tests {
     use super::*;
 
     /// A star of four unit legs from a centre, samples at 0.25, 0.5, 0.75 and 1 (the tips)
-    /// along each, plus the centre; distances along the star. Returns `(d, leg, t)`.
-    fn star() -> (Vec<f64>, Vec<Option<usize>>, Vec<f64>) {
-        let mut leg = vec![None];
-        let mut t: Vec<f64> = vec![0.0];
-        for l in 0..4 {
-            for s in [0.25, 0.5, 0.75, 1.0] {
-                leg.push(Some(l));
-                t.push(s);
+    /// along each, plus the centre; distances along the star; all signatures alike.
+    struct Star {
+        d: Vec<f64>,
+        leg: Vec<Option<usize>>,
+        t: Vec<f64>,
+        samples: Vec<u32>,
+        desc: Descriptor,
+    }
+
+    impl Star {
+        fn new() -> Self {
+            let mut leg = vec![None];
+            let mut t: Vec<f64> = vec![0.0];
+            for l in 0..4 {
+                for s in [0.25, 0.5, 0.75, 1.0] {
+                    leg.push(Some(l));
+                    t.push(s);
+                }
+            }
+            let m = leg.len();
+            let mut d = vec![0.0; m * m];
+            for i in 0..m {
+                for j in 0..m {
+                    d[i * m + j] = match (leg[i], leg[j]) {
+                        (Some(a), Some(b)) if a == b => (t[i] - t[j]).abs(),
+                        _ => t[i] + t[j],
+                    };
+                }
+            }
+            let desc = Descriptor {
+                kind: "wks".into(),
+                n_verts: m,
+                dim: 1,
+                values: vec![1.0; m],
+                scales: vec![0.0],
+            };
+            let samples = (0..m as u32).collect();
+            Self {
+                d,
+                leg,
+                t,
+                samples,
+                desc,
             }
         }
-        let m = leg.len();
-        let mut d = vec![0.0; m * m];
-        for i in 0..m {
-            for j in 0..m {
-                d[i * m + j] = match (leg[i], leg[j]) {
-                    (Some(a), Some(b)) if a == b => (t[i] - t[j]).abs(),
-                    _ => t[i] + t[j],
-                };
+
+        /// Exact distances: ε 1e-9.
+        fn seeding(&self) -> Seeding<'_> {
+            Seeding {
+                d: &self.d,
+                samples: &self.samples,
+                desc: &self.desc,
+                eps: 1e-9,
+                cut: 0.1,
+                min_separation: 0.1,
+                consistency: 0.8,
+                reach: 0.3,
             }
         }
-        (d, leg, t)
+
+        /// The sample at height `x` of leg `l`.
+        fn at(&self, l: usize, x: f64) -> u32 {
+            (0..self.leg.len())
+                .find(|&i| self.leg[i] == Some(l) && self.t[i] == x)
+                .unwrap() as u32
+        }
     }
 
     #[test]
     fn every_pair_of_legs_not_swapped_by_the_global_symmetry_grows_into_an_exact_partial_one() {
-        let (d, leg, t) = star();
+        let star = Star::new();
+        let s = star.seeding();
+        let (d, leg, t) = (&star.d, &star.leg, &star.t);
         let m = leg.len();
-        let samples: Vec<u32> = (0..m as u32).collect();
-        let desc = Descriptor {
-            kind: "wks".into(),
-            n_verts: m,
-            dim: 2,
-            values: vec![1.0; 2 * m],
-            scales: vec![0.0, 1.0],
-        };
-        let s = Seeding {
-            d: &d,
-            samples: &samples,
-            desc: &desc,
-            eps: 1e-9,
-            cut: 0.1,
-            min_separation: 0.1,
-            consistency: 0.8,
-            reach: 0.3,
-        };
         let tips: Vec<usize> = (0..m).filter(|&i| t[i] == 1.0).collect();
         let mut ext = s.extremities(0.6);
         ext.sort_unstable();
         assert_eq!(ext, tips, "the extremities are the four tips");
         // The global symmetry swaps legs 0 ↔ 1 and 2 ↔ 3.
-        let sample = |l: usize, x: f64| (0..m).find(|&i| leg[i] == Some(l) && t[i] == x).unwrap();
         let global = VoteGroup {
             global: true,
             support: 0,
             pairs: [0.25, 0.5, 0.75, 1.0]
                 .iter()
-                .flat_map(|&x| {
-                    [(0, 1), (2, 3)].map(|(a, b)| [sample(a, x) as u32, sample(b, x) as u32])
-                })
+                .flat_map(|&x| [(0, 1), (2, 3)].map(|(a, b)| [star.at(a, x), star.at(b, x)]))
                 .collect(),
         };
         // Extremities within 0.3 × the diameter (2): the tips only.
@@ -436,51 +459,33 @@ mod tests {
 
     #[test]
     fn a_grown_group_agreeing_with_most_of_a_wrong_global_group_becomes_a_global_candidate() {
-        let (d, leg, t) = star();
-        let m = leg.len();
-        let samples: Vec<u32> = (0..m as u32).collect();
-        let desc = Descriptor {
-            kind: "wks".into(),
-            n_verts: m,
-            dim: 1,
-            values: vec![1.0; m],
-            scales: vec![0.0],
-        };
-        let s = Seeding {
-            d: &d,
-            samples: &samples,
-            desc: &desc,
-            eps: 1e-9,
-            cut: 0.1,
-            min_separation: 0.1,
-            consistency: 0.8,
-            reach: 0.3,
-        };
-        let at =
-            |l: usize, x: f64| (0..m).find(|&i| leg[i] == Some(l) && t[i] == x).unwrap() as u32;
+        let star = Star::new();
+        let s = star.seeding();
         // The reflection swaps legs 0 and 1 and legs 2 and 3. The global group has it on legs
         // 0 and 1, and one wrong pair on leg 2 (a slide along it).
         let global = VoteGroup {
             global: true,
             support: 10,
             pairs: vec![
-                [at(0, 1.0), at(1, 1.0)],
-                [at(0, 0.75), at(1, 0.75)],
-                [at(0, 0.5), at(1, 0.5)],
-                [at(2, 0.25), at(2, 1.0)],
+                [star.at(0, 1.0), star.at(1, 1.0)],
+                [star.at(0, 0.75), star.at(1, 0.75)],
+                [star.at(0, 0.5), star.at(1, 0.5)],
+                [star.at(2, 0.25), star.at(2, 1.0)],
             ],
         };
         // Grown from the tips of legs 2 and 3: the reflection there.
         let reflection = VoteGroup {
             global: false,
             support: 5,
-            pairs: [0.5, 0.75, 1.0].map(|x| [at(2, x), at(3, x)]).to_vec(),
+            pairs: [0.5, 0.75, 1.0]
+                .map(|x| [star.at(2, x), star.at(3, x)])
+                .to_vec(),
         };
         // Grown from the tips of legs 0 and 2: another symmetry, left partial.
         let other = VoteGroup {
             global: false,
             support: 4,
-            pairs: [0.75, 1.0].map(|x| [at(0, x), at(2, x)]).to_vec(),
+            pairs: [0.75, 1.0].map(|x| [star.at(0, x), star.at(2, x)]).to_vec(),
         };
         let out = global_candidates(&s, &global, vec![other.clone(), reflection.clone()], 0.5, 2);
         assert_eq!(out.len(), 2);
