@@ -115,6 +115,7 @@ fn write_item_outputs(
     outputs: &[Option<Arc<Record>>],
 ) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
+    super::outputs::sweep_stale_temps(dir)?;
     for i in plan.sinks() {
         let Some(record) = &outputs[i] else { continue };
         let id = &plan.nodes[i].id;
@@ -217,6 +218,8 @@ pub fn run(
     };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
+    super::outputs::sweep_stale_temps(&args.out)
+        .with_context(|| format!("cannot clean the output folder {}", args.out.display()))?;
     let cancel = Arc::new(AtomicBool::new(false));
     {
         let c = cancel.clone();

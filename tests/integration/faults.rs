@@ -238,3 +238,47 @@ fn other_store_formats_are_misses_and_stale_temp_files_are_collected() {
     assert!(!stale.exists(), "the stale temp file is removed");
     assert!(fresh.exists(), "a fresh temp file is kept");
 }
+
+#[test]
+fn a_rerun_removes_the_output_temp_files_of_a_killed_run_and_keeps_a_live_writers() {
+    let d = scratch("output-temps");
+    let pipe = d.join("p.ron");
+    std::fs::write(&pipe, eigs_pipeline(40)).unwrap();
+    let (out, cache) = (d.join("o"), d.join("c"));
+    assert!(cmd(&pipe, &out, &cache).output().unwrap().status.success());
+    let reference = item_outputs(&out);
+    // A process that has exited: the writer of a temp file left by a kill between the write
+    // and the rename. The test process itself stands for a live writer.
+    let mut gone = Command::new(env!("CARGO_BIN_EXE_symflow"))
+        .arg("--version")
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let dead = gone.id();
+    gone.wait().unwrap();
+    let live = std::process::id();
+    let item = out.join("capsule-96");
+    assert!(item.is_dir(), "{}", item.display());
+    let stale = [
+        item.join(format!(".spec.spectrum.eigenvalues.txt.tmp-{dead}-3")),
+        item.join(format!("spec.spectrum.eigenvalues.tmp-{dead}")),
+        out.join(format!(".run.json.tmp-{dead}-0")),
+    ];
+    let kept = [
+        item.join(format!(".spec.spectrum.eigenvalues.txt.tmp-{live}-0")),
+        item.join(format!("notes.tmp-{dead}.txt")),
+    ];
+    for f in stale.iter().chain(&kept) {
+        std::fs::write(f, "").unwrap();
+    }
+    let r = cmd(&pipe, &out, &cache).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for f in &stale {
+        assert!(!f.exists(), "{} is left", f.display());
+    }
+    for f in &kept {
+        assert!(f.exists(), "{} was removed", f.display());
+        std::fs::remove_file(f).unwrap();
+    }
+    assert_eq!(item_outputs(&out), reference);
+}
