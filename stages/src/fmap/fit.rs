@@ -87,6 +87,24 @@ pub fn nearest_orthogonal(c: &[f64], k: usize) -> Vec<f64> {
     col_major(&(svd.U() * svd.V().transpose()))
 }
 
+/// The orthogonal involution nearest to `c` (`(k, k)`, column-major) in the Frobenius norm:
+/// `U sign(Λ) Uᵀ` of the eigendecomposition `(c + cᵀ)/2 = U Λ Uᵀ`. A reflection `T` is an
+/// involution, so its functional map has `C² = I` besides `CᵀC = I`, hence `C = Cᵀ` with
+/// eigenvalues ±1. The nearest such `Q` maximizes `tr(cᵀQ) = tr(SQ)` over the symmetric
+/// orthogonal matrices, which `sign(S)` attains (it is also the polar factor of `S`). The
+/// input is returned unchanged when the eigendecomposition fails.
+pub fn nearest_involution(c: &[f64], k: usize) -> Vec<f64> {
+    let s = Mat::<f64>::from_fn(k, k, |i, j| 0.5 * (c[j * k + i] + c[i * k + j]));
+    let Ok(evd) = s.self_adjoint_eigen(Side::Lower) else {
+        return c.to_vec();
+    };
+    let (u, lam) = (evd.U(), evd.S().column_vector());
+    let signed = Mat::<f64>::from_fn(k, k, |i, j| {
+        u[(i, j)] * if lam[j] < 0.0 { -1.0 } else { 1.0 }
+    });
+    col_major(&(&signed * u.transpose()))
+}
+
 /// The entries of `m` as a column-major buffer.
 fn col_major(m: &Mat<f64>) -> Vec<f64> {
     (0..m.ncols())
@@ -237,5 +255,34 @@ mod tests {
         let scaled: Vec<f64> = q.iter().map(|x| 3.0 * x).collect();
         let back = nearest_orthogonal(&scaled, k);
         assert!(q.iter().zip(&back).all(|(a, b)| (a - b).abs() < 1e-12));
+    }
+
+    #[test]
+    fn nearest_involution_is_a_symmetric_orthogonal_square_root_of_identity() {
+        let k = 6;
+        let q = nearest_involution(&noise(k, k, 9), k);
+        let at = |m: &[f64], i: usize, j: usize| m[j * k + i];
+        for i in 0..k {
+            for j in 0..k {
+                assert!((at(&q, i, j) - at(&q, j, i)).abs() < 1e-12, "symmetric");
+                let sq: f64 = (0..k).map(|l| at(&q, i, l) * at(&q, l, j)).sum();
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((sq - want).abs() < 1e-12, "Q² = I at {i}, {j}");
+            }
+        }
+        // A perturbed reflection (a permutation with two swaps and one fixed index, which
+        // is its own inverse) projects back onto it, while the nearest orthogonal matrix
+        // keeps the perturbation's rotation part.
+        let perm = [1usize, 0, 3, 2, 4, 5];
+        let mut r = vec![0.0; k * k];
+        for (i, &p) in perm.iter().enumerate() {
+            r[p * k + i] = 1.0;
+        }
+        let e = noise(k, k, 11);
+        let perturbed: Vec<f64> = r.iter().zip(&e).map(|(a, b)| a + 0.05 * b).collect();
+        let back = nearest_involution(&perturbed, k);
+        let dist = |m: &[f64]| -> f64 { m.iter().zip(&r).map(|(a, b)| (a - b).powi(2)).sum() };
+        assert!(dist(&back) < dist(&nearest_orthogonal(&perturbed, k)));
+        assert!(dist(&back) < 0.05f64.powi(2) * dist(&e));
     }
 }

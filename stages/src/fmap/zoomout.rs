@@ -14,7 +14,7 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::fit::{apply_rows, fit_rows, nearest_orthogonal, RowFitter};
+use super::fit::{apply_rows, fit_rows, nearest_involution, nearest_orthogonal, RowFitter};
 use super::nn::{descend, descend_f32, gather_rows, nearest_rows};
 use super::partial::{distortion, probes};
 use crate::bdm::Embedding;
@@ -53,6 +53,12 @@ pub struct ZoomOutOptions {
     /// isometry's `C` is orthogonal in an M-orthonormal basis). Not applied on the samples:
     /// their uniform weights are not the area, and projecting there made FAUST worse.
     pub orthogonal: bool,
+    /// With `orthogonal`, project on the orthogonal *involutions* instead (`C = Cᵀ`,
+    /// `C² = I`: the map of a reflection is its own inverse). Off by default: measured on
+    /// symmetry 0 it lowers the mean error on FAUST (0.0237 → 0.0230), SCAPE (0.0275 →
+    /// 0.0259), TOSCA high-res (0.0269 → 0.0262) and TOSCA 5k (0.0105 → 0.0103), but one
+    /// SHREC'07 ant (81) loses a leg tip (16 of 16 pairs under 0.25 → 15 of 16).
+    pub involution: bool,
 }
 
 impl Default for ZoomOutOptions {
@@ -68,6 +74,7 @@ impl Default for ZoomOutOptions {
             exact_max: 8000,
             dense_sizes: vec![52, 68, 84, 100, 100],
             orthogonal: true,
+            involution: false,
         }
     }
 }
@@ -305,7 +312,9 @@ pub fn global_map(
     let x32_r = to_f32(&x_r);
     for &k in &sizes {
         let mut c = leading_block(&fitter.fit(take_rows(&x_r, kr, &map)), kr, k);
-        if opts.orthogonal {
+        if opts.orthogonal && opts.involution {
+            c = nearest_involution(&c, k);
+        } else if opts.orthogonal {
             c = nearest_orthogonal(&c, k);
         }
         let x_k = (k < kr).then(|| leading_cols(&x_r, kr, k));
