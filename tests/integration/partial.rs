@@ -71,7 +71,10 @@ fn four_legged_animals_have_three_partial_symmetries_among_the_legs() {
     let Some(data) = data_dir("partial symmetries of the four-legged animals") else {
         return;
     };
-    for name in ["cat0", "dog0", "wolf0"] {
+    // Every pose of the three TOSCA four-legged animals.
+    for name in [
+        "cat0", "cat1", "cat4", "dog0", "dog5", "wolf0", "wolf1", "wolf2",
+    ] {
         let found = leg_symmetries(&data, name);
         let described: Vec<String> = found
             .iter()

@@ -22,7 +22,7 @@ fn fraction(field: &'static str, x: f64) -> Result<(), ParamsError> {
 
 impl Stage for VoteStage {
     const KIND: &'static str = "vote";
-    const VERSION: u32 = 2;
+    const VERSION: u32 = 3;
     const DOC: &'static str =
         "correspondence-space voting: WKS-alike sample pairs kept by biharmonic distance support, grouped per symmetry";
     const INPUTS: &'static [Port] = &[

@@ -59,6 +59,10 @@ pub struct VoteOptions {
     pub merge_global: f64,
     /// `Seeded`: at most this many further global candidates (each costs one more global map).
     pub max_global_candidates: usize,
+    /// `Seeded`: also report each part of a grown group that holds several seeds (the
+    /// front↔back correspondence of a cat's left legs that runs on into its right legs
+    /// gives one partial symmetry per leg pair besides the whole).
+    pub split_seeds: bool,
 }
 
 /// How `vote` finds partial symmetries.
@@ -90,6 +94,7 @@ impl Default for VoteOptions {
             global_agreement: 0.5,
             merge_global: 0.15,
             max_global_candidates: 2,
+            split_seeds: true,
         }
     }
 }
@@ -230,7 +235,7 @@ pub fn vote(
             reach: opts.reach * median_spacing(&d, m),
         };
         let global = groups[0].clone();
-        let partial = seeded_groups(&seeding, &global, opts, diam);
+        let (partial, parts) = seeded_groups(&seeding, &global, opts, diam);
         groups.extend(global_candidates(
             &seeding,
             &global,
@@ -238,6 +243,7 @@ pub fn vote(
             opts.merge_global,
             opts.max_global_candidates,
         ));
+        groups.extend(parts);
     }
     let first = usize::from(!groups.is_empty());
     groups[first..].sort_by(|a, b| b.support.cmp(&a.support));

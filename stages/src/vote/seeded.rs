@@ -275,14 +275,15 @@ pub(crate) fn median_spacing(d: &[f64], m: usize) -> f64 {
 
 /// One group per pair of extremities that seeds at least `opts.min_pairs` pairs: the seed's
 /// signatures alike, the seed not near-identity, not agreeing with `global_agreement` of the
-/// `global` group's pairs, and not already a pair of an earlier group. Support: the number of
-/// agreeing (ordered) pairs of pairs inside the group.
+/// `global` group's pairs, and not already a pair of an earlier group; and, with
+/// `opts.split_seeds`, the [`seed_parts`] of each. Support: the number of agreeing (ordered)
+/// pairs of pairs inside the group. Returns `(grown groups, their parts)`.
 pub(crate) fn seeded_groups(
     s: &Seeding<'_>,
     global: &VoteGroup,
     opts: &VoteOptions,
     diameter: f64,
-) -> Vec<VoteGroup> {
+) -> (Vec<VoteGroup>, Vec<VoteGroup>) {
     let g0 = sample_pairs(s, global);
     let ext = s.extremities(opts.extremity_radius * diameter);
     let mut found: Vec<Vec<(usize, usize)>> = Vec::new();
@@ -311,23 +312,66 @@ pub(crate) fn seeded_groups(
             }
         }
     }
-    found
-        .into_iter()
-        .map(|g| {
-            let support = g
+    let parts: Vec<Vec<(usize, usize)>> = if opts.split_seeds {
+        found
+            .iter()
+            .flat_map(|g| seed_parts(s, g, &ext, opts.min_pairs))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let group = |g: Vec<(usize, usize)>| {
+        let support = g
+            .iter()
+            .map(|&p| g.iter().filter(|&&q| q != p && s.agree(p, q)).count())
+            .sum::<usize>();
+        VoteGroup {
+            global: false,
+            support: support as u32,
+            pairs: g
                 .iter()
-                .map(|&p| g.iter().filter(|&&q| q != p && s.agree(p, q)).count())
-                .sum::<usize>();
-            VoteGroup {
-                global: false,
-                support: support as u32,
-                pairs: g
-                    .iter()
-                    .map(|&(x, y)| [s.samples[x], s.samples[y]])
-                    .collect(),
-            }
-        })
-        .collect()
+                .map(|&(x, y)| [s.samples[x], s.samples[y]])
+                .collect(),
+        }
+    };
+    (
+        found.into_iter().map(group).collect(),
+        parts.into_iter().map(group).collect(),
+    )
+}
+
+/// The parts of a grown group `g` (oriented sample-index pairs) that holds two seeds or more
+/// (pairs of extremities `ext`), one per seed: every pair goes to the seed nearest to it
+/// (`d(x, e) + d(y, e′)`, either orientation), parts of at least `min_pairs` pairs. A group
+/// grown from the front and back left legs of a cat may run on through the body into the
+/// right legs: the same correspondence relates two leg pairs at once, and each of its parts
+/// is a partial symmetry of its own (overlapping the whole). Empty for a group of one seed.
+pub(crate) fn seed_parts(
+    s: &Seeding<'_>,
+    g: &[(usize, usize)],
+    ext: &[usize],
+    min_pairs: usize,
+) -> Vec<Vec<(usize, usize)>> {
+    let seeds: Vec<(usize, usize)> = g
+        .iter()
+        .copied()
+        .filter(|&(x, y)| ext.contains(&x) && ext.contains(&y))
+        .collect();
+    if seeds.len() < 2 {
+        return Vec::new();
+    }
+    let cost = |p: (usize, usize), e: (usize, usize)| {
+        (s.at(p.0, e.0) + s.at(p.1, e.1)).min(s.at(p.0, e.1) + s.at(p.1, e.0))
+    };
+    let mut parts = vec![Vec::new(); seeds.len()];
+    for &p in g {
+        let nearest = (0..seeds.len())
+            .min_by(|&i, &j| cost(p, seeds[i]).total_cmp(&cost(p, seeds[j])))
+            .expect("two seeds at least");
+        parts[nearest].push(p);
+    }
+    parts.retain(|p| p.len() >= min_pairs);
+    parts
 }
 
 #[cfg(test)]
@@ -427,7 +471,8 @@ mod tests {
             extremity_radius: 0.3,
             ..VoteOptions::default()
         };
-        let groups = seeded_groups(&s, &global, &opts, 2.0);
+        let (groups, parts) = seeded_groups(&s, &global, &opts, 2.0);
+        assert!(parts.is_empty(), "one seed per grown group: {parts:?}");
         let mut related: Vec<(usize, usize)> = Vec::new();
         for g in &groups {
             // Exact: every pair keeps every other pair's distances, and pairs join samples at
@@ -504,5 +549,37 @@ mod tests {
         assert_eq!(off, vec![reflection.clone()]);
         let none = global_candidates(&s, &global, vec![reflection.clone()], 0.5, 0);
         assert_eq!(none, vec![reflection]);
+    }
+
+    #[test]
+    fn a_group_holding_two_seeds_splits_into_one_part_per_seed() {
+        let star = Star::new();
+        let s = star.seeding();
+        let tips: Vec<usize> = (0..star.leg.len()).filter(|&i| star.t[i] == 1.0).collect();
+        let at = |l: usize, x: f64| star.at(l, x) as usize;
+        // One correspondence relating legs 0 ↔ 2 and 1 ↔ 3 at once (an exact isometry of the
+        // star), with both tip pairs: two seeds.
+        let heights = [0.25, 0.5, 0.75, 1.0];
+        let g: Vec<(usize, usize)> = heights
+            .iter()
+            .flat_map(|&x| [(at(0, x), at(2, x)), (at(1, x), at(3, x))])
+            .collect();
+        let mut parts = seed_parts(&s, &g, &tips, 3);
+        assert_eq!(parts.len(), 2, "{parts:?}");
+        for p in &mut parts {
+            p.sort_unstable();
+        }
+        parts.sort_unstable();
+        let leg_pair = |l: usize, m: usize| -> Vec<(usize, usize)> {
+            let mut v: Vec<_> = heights.iter().map(|&x| (at(l, x), at(m, x))).collect();
+            v.sort_unstable();
+            v
+        };
+        let mut want = vec![leg_pair(0, 2), leg_pair(1, 3)];
+        want.sort_unstable();
+        assert_eq!(parts, want, "each pair goes to the leg pair it lies on");
+        // Parts smaller than min_pairs are dropped; a group of one seed has no parts.
+        assert!(seed_parts(&s, &g, &tips, 5).is_empty());
+        assert!(seed_parts(&s, &leg_pair(0, 2), &tips, 1).is_empty());
     }
 }
