@@ -161,9 +161,11 @@ fn rows_split_tn(Q: MatRef<'_, f64>, W: MatRef<'_, f64>, threads: usize) -> Mat<
         );
         return a + b;
     }
-    let mut c = Mat::<f64>::zeros(Q.ncols(), W.ncols());
-    matmul(c.as_mut(), Accum::Replace, Q.transpose(), W, 1.0, Par::Seq);
-    c
+    // As `(Wᵀ Q)ᵀ`: the small `Wᵀ` is the packed operand, `Q` is streamed once (as the left
+    // operand `Qᵀ` the whole basis would be packed, an extra pass over it).
+    let mut ct = Mat::<f64>::zeros(W.ncols(), Q.ncols());
+    matmul(ct.as_mut(), Accum::Replace, W.transpose(), Q, 1.0, Par::Seq);
+    ct.transpose().to_owned()
 }
 
 /// `W ← W − Q c` with the rows split into `threads` contiguous ranges.
