@@ -145,7 +145,7 @@ fn shrec07_reflection_classes_mostly_mapped() {
     );
     // Target: every mesh. Pinned at the level reached.
     assert!(
-        s.len() - f.len() >= 19,
+        s.len() - f.len() >= 20,
         "only {} of {} meshes pass: {f:?}",
         s.len() - f.len(),
         s.len()

@@ -3,12 +3,14 @@
 
 mod fit;
 mod nn;
+mod orientation;
 mod partial;
 mod symmetries;
 mod zoomout;
 
 pub use fit::{apply_rows, fit_map, fit_rows, nearest_involution, nearest_orthogonal, RowFitter};
 pub use nn::{descend, descend_f32, gather_rows, nearest_rows};
+pub use orientation::{reversed_fraction, sample_triangles, vertex_normals};
 pub(crate) use partial::probes;
 pub use partial::{distortion, partial_map, PartialMap, PartialOptions, PartialRegion};
 pub use symmetries::{

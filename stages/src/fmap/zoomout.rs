@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use super::fit::{apply_rows, fit_rows, nearest_involution, nearest_orthogonal, RowFitter};
 use super::nn::{descend, descend_f32, gather_rows, nearest_rows};
+use super::orientation::{reversed_fraction, sample_triangles, vertex_normals};
 use super::partial::{distortion, probes};
 use crate::bdm::Embedding;
 use crate::eigs::Spectrum;
@@ -59,6 +60,12 @@ pub struct ZoomOutOptions {
     /// 0.0259), TOSCA high-res (0.0269 → 0.0262) and TOSCA 5k (0.0105 → 0.0103), but one
     /// SHREC'07 ant (81) loses a leg tip (16 of 16 pairs under 0.25 → 15 of 16).
     pub involution: bool,
+    /// A selection run whose sample map keeps the orientation (a rotation, not a
+    /// reflection; see `orientation.rs`) gives way to the best run that reverses it when
+    /// that run's score is at most this multiple of its own (0: off). On SHREC'07 human 12
+    /// the best-scoring run was a half turn (left ↔ right and front ↔ back, score 0.032)
+    /// and the reflection scored 0.048.
+    pub prefer_reflection: f64,
 }
 
 impl Default for ZoomOutOptions {
@@ -75,9 +82,18 @@ impl Default for ZoomOutOptions {
             dense_sizes: vec![52, 68, 84, 100, 100],
             orthogonal: true,
             involution: false,
+            prefer_reflection: 2.0,
         }
     }
 }
+
+/// A selection run *keeps* the orientation when its sample map reverses fewer than this
+/// fraction of the sample triangles, and *reverses* it above [`REVERSES`]. The measure is
+/// noisy on thin parts (on a SHREC'07 ant the correct run reversed 0.22 and a wrong one
+/// 0.52; on a fish the correct one 0.35), hence the wide margin between the two.
+const KEEPS: f64 = 0.3;
+/// See [`KEEPS`].
+const REVERSES: f64 = 0.7;
 
 /// A dense self-map with its functional map.
 pub struct DenseMap {
@@ -246,6 +262,35 @@ pub fn global_map(
     for (i, r) in runs.iter().enumerate().skip(1) {
         if r.score() < (1.0 - opts.switch_margin) * runs[best].score() {
             best = i;
+        }
+    }
+    if opts.prefer_reflection > 0.0 && runs.len() > 1 {
+        let normals = vertex_normals(mesh);
+        let tri = sample_triangles(mesh, &samples);
+        let reversed: Vec<f64> = runs
+            .iter()
+            .map(|r| reversed_fraction(mesh, &normals, &samples, &tri, &r.t_s))
+            .collect();
+        if reversed[best] < KEEPS {
+            let alternative = (0..runs.len())
+                .filter(|&i| {
+                    reversed[i] > REVERSES
+                        && runs[i].score() <= opts.prefer_reflection * runs[best].score()
+                })
+                .min_by(|&i, &j| runs[i].score().total_cmp(&runs[j].score()));
+            if let Some(i) = alternative {
+                notes.push(format!(
+                    "k_init {} keeps the orientation (reverses {:.2} of the sample triangles): \
+                     k_init {} reverses {:.2} and is taken instead (prefer_reflection {})",
+                    starts[best], reversed[best], starts[i], reversed[i], opts.prefer_reflection
+                ));
+                tracing::info!(
+                    from = starts[best],
+                    to = starts[i],
+                    "a reflection preferred over an orientation-keeping map"
+                );
+                best = i;
+            }
         }
     }
     notes.push(format!(
