@@ -172,7 +172,7 @@ pub fn run(cmd: &CacheCommand, root: &Path) -> anyhow::Result<()> {
             let mut live = Vec::new();
             for e in entries {
                 // Temp files of writes that cannot still be running (older than an hour).
-                if e.temp && age(&e) > Duration::from_secs(3600)
+                if e.temp && age(&e) > crate::store::STALE_TEMP_AGE
                     || older_than.is_some_and(|t| !e.temp && age(&e) > t)
                 {
                     remove(&e, &mut removed)?;

@@ -37,17 +37,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// The writer's pid of a temp file name of [`write_atomic`] (`.<name>.tmp-<pid>-<n>`), or of
 /// the earlier form `<stem>.tmp-<pid>`; `None` for any other name.
 fn temp_writer(file_name: &str) -> Option<u32> {
+    let number = |t: &str| !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit());
     let (_, tail) = file_name.rsplit_once(".tmp-")?;
     let pid = match tail.split_once('-') {
-        Some((pid, n)) if file_name.starts_with('.') && n.bytes().all(|b| b.is_ascii_digit()) => {
-            pid
-        }
-        None => tail,
+        Some((pid, n)) if file_name.starts_with('.') && number(n) => pid,
         Some(_) => return None,
+        None => tail,
     };
-    (!pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()))
-        .then(|| pid.parse().ok())
-        .flatten()
+    number(pid).then(|| pid.parse().ok()).flatten()
 }
 
 /// Whether the process `pid` that wrote a temp file modified at `modified` is gone: never for
@@ -61,7 +58,7 @@ fn writer_gone(pid: u32, modified: std::time::SystemTime) -> bool {
     }
     modified
         .elapsed()
-        .is_ok_and(|age| age > std::time::Duration::from_secs(3600))
+        .is_ok_and(|age| age > crate::store::STALE_TEMP_AGE)
 }
 
 /// Removes from `dir` the temp files of [`write_atomic`] left by processes that are gone (a

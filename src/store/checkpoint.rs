@@ -11,6 +11,10 @@ use symflow_stages::stage::Artifact;
 
 use super::codec::{decode, encode};
 
+/// Age past which a temp file (of a checkpoint or an item output) cannot belong to a write
+/// that is still running, where the writer's process cannot be looked up.
+pub const STALE_TEMP_AGE: std::time::Duration = std::time::Duration::from_secs(3600);
+
 /// Store format version. Changelog:
 /// - 1: header `{format, kind, stage_version, key, artifact kinds, payload_len, checksum}` after
 ///   the magic, bincode payload `Vec<Artifact>` plus per-output digests.

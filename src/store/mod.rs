@@ -5,5 +5,5 @@ mod codec;
 
 pub use checkpoint::{
     decode_checkpoint, decode_record, encode_checkpoint, node_key, Miss, Record, Store,
-    STORE_FORMAT,
+    STALE_TEMP_AGE, STORE_FORMAT,
 };

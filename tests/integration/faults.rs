@@ -9,8 +9,22 @@ use crate::support::{eigs_pipeline, item_outputs};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn scratch(name: &str) -> PathBuf {
-    crate::support::scratch("faults", name)
+/// A scratch folder for test `name` with the eigs pipeline of these tests in it: `(dir, pipe)`.
+fn scratch_with_pipeline(name: &str) -> (PathBuf, PathBuf) {
+    let d = crate::support::scratch("faults", name);
+    let pipe = d.join("p.ron");
+    std::fs::write(&pipe, eigs_pipeline(40)).unwrap();
+    (d, pipe)
+}
+
+/// As [`scratch_with_pipeline`], after one successful run into `dir/o` with cache `dir/c`:
+/// `(pipe, out, cache)`.
+fn after_one_run(name: &str) -> (PathBuf, PathBuf, PathBuf) {
+    let (d, pipe) = scratch_with_pipeline(name);
+    let (out, cache) = (d.join("o"), d.join("c"));
+    let r = cmd(&pipe, &out, &cache).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    (pipe, out, cache)
 }
 
 const ITEMS: &[&str] = &[
@@ -47,9 +61,7 @@ fn uniform(state: &mut u64) -> f64 {
 
 #[test]
 fn twenty_sigkills_with_resumes_end_byte_identical_to_an_uninterrupted_run() {
-    let d = scratch("campaign");
-    let pipe = d.join("p.ron");
-    std::fs::write(&pipe, eigs_pipeline(40)).unwrap();
+    let (d, pipe) = scratch_with_pipeline("campaign");
     let t0 = Instant::now();
     let r = cmd(&pipe, &d.join("ref"), &d.join("ref-cache"))
         .output()
@@ -106,9 +118,7 @@ fn twenty_sigkills_with_resumes_end_byte_identical_to_an_uninterrupted_run() {
 
 #[test]
 fn an_unusable_cache_folder_is_a_clear_error() {
-    let d = scratch("cache");
-    let pipe = d.join("p.ron");
-    std::fs::write(&pipe, eigs_pipeline(40)).unwrap();
+    let (d, pipe) = scratch_with_pipeline("cache");
     // A cache "folder" that is a file.
     let file = d.join("not-a-folder");
     std::fs::write(&file, "x").unwrap();
@@ -142,9 +152,7 @@ fn an_unusable_cache_folder_is_a_clear_error() {
 
 #[test]
 fn a_full_disk_fails_the_items_cleanly_and_the_rerun_succeeds() {
-    let d = scratch("disk");
-    let pipe = d.join("p.ron");
-    std::fs::write(&pipe, eigs_pipeline(40)).unwrap();
+    let (d, pipe) = scratch_with_pipeline("disk");
     let (out, cache) = (d.join("o"), d.join("c"));
     // A 64 KiB file-size limit (SIGXFSZ ignored, so writes fail with EFBIG as on a full disk):
     // meshes and spectra of these items need more.
@@ -189,11 +197,7 @@ fn checkpoint_files(cache: &Path) -> Vec<PathBuf> {
 
 #[test]
 fn other_store_formats_are_misses_and_stale_temp_files_are_collected() {
-    let d = scratch("format");
-    let pipe = d.join("p.ron");
-    std::fs::write(&pipe, eigs_pipeline(40)).unwrap();
-    let (out, cache) = (d.join("o"), d.join("c"));
-    assert!(cmd(&pipe, &out, &cache).output().unwrap().status.success());
+    let (pipe, out, cache) = after_one_run("format");
     // The header's first field is the store format (bincode varint right after the 12-byte
     // preamble): pretend every checkpoint was written by store format 2.
     let files = checkpoint_files(&cache);
@@ -241,11 +245,7 @@ fn other_store_formats_are_misses_and_stale_temp_files_are_collected() {
 
 #[test]
 fn a_rerun_removes_the_output_temp_files_of_a_killed_run_and_keeps_a_live_writers() {
-    let d = scratch("output-temps");
-    let pipe = d.join("p.ron");
-    std::fs::write(&pipe, eigs_pipeline(40)).unwrap();
-    let (out, cache) = (d.join("o"), d.join("c"));
-    assert!(cmd(&pipe, &out, &cache).output().unwrap().status.success());
+    let (pipe, out, cache) = after_one_run("output-temps");
     let reference = item_outputs(&out);
     // A process that has exited: the writer of a temp file left by a kill between the write
     // and the rename. The test process itself stands for a live writer.
