@@ -77,6 +77,9 @@ fn build<S: Stage>(raw: Option<&ron::value::RawValue>) -> Result<Box<dyn DynStag
     Ok(Box::new(Wrapped { stage, canonical }))
 }
 
+/// Builds a kind's stage from its params (`None`: the defaults).
+type Builder = fn(Option<&ron::value::RawValue>) -> Result<Box<dyn DynStage>, BuildError>;
+
 /// Metadata of a kind, for `symflow stages` and messages.
 pub struct KindInfo {
     /// Kind name.
@@ -91,7 +94,7 @@ pub struct KindInfo {
     pub outputs: &'static [Port],
     /// The default params, canonical RON.
     pub defaults: String,
-    builder: fn(Option<&ron::value::RawValue>) -> Result<Box<dyn DynStage>, BuildError>,
+    builder: Builder,
 }
 
 fn info<S: Stage>() -> KindInfo {

@@ -69,11 +69,7 @@ fn twenty_sigkills_with_resumes_end_byte_identical_to_an_uninterrupted_run() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let reference = item_outputs(&d.join("ref"));
     let full = t0.elapsed().as_secs_f64();
-    assert_eq!(
-        reference.len(),
-        ITEMS.len() * 1,
-        "one eigenvalue file per item"
-    );
+    assert_eq!(reference.len(), ITEMS.len(), "one eigenvalue file per item");
     let (out, cache) = (d.join("out"), d.join("cache"));
     let mut state = 7u64;
     let mut killed = 0;

@@ -60,14 +60,9 @@ fn flat_square_free_boundary_spectrum_is_pi2_m2_plus_n2() {
         .flat_map(|m| (0..6).map(move |n| PI * PI * (m * m + n * n) as f64))
         .collect();
     exact.sort_by(f64::total_cmp);
-    for i in 1..12 {
-        let rel = (s.evals[i] - exact[i]).abs() / exact[i];
-        assert!(
-            rel < 0.01,
-            "pair {i}: {} vs {} ({rel})",
-            s.evals[i],
-            exact[i]
-        );
+    for (i, (&got, &want)) in s.evals.iter().zip(&exact).enumerate().take(12).skip(1) {
+        let rel = (got - want).abs() / want;
+        assert!(rel < 0.01, "pair {i}: {got} vs {want} ({rel})");
     }
 }
 

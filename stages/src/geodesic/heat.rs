@@ -188,8 +188,8 @@ impl HeatGeodesics {
                     let mut g = [0.0; 3];
                     for i in 0..3 {
                         let ui = vals[f.verts[i] as usize];
-                        for d in 0..3 {
-                            g[d] += ui * f.grad_basis[i][d];
+                        for (gd, bd) in g.iter_mut().zip(&f.grad_basis[i]) {
+                            *gd += ui * bd;
                         }
                     }
                     let gn = norm(g);

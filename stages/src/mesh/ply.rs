@@ -234,11 +234,11 @@ pub fn parse_ply(name: &str, bytes: &[u8]) -> Result<Mesh, MeshError> {
     Ok(Mesh::new(positions, faces))
 }
 
+/// A parsed header: the format, the elements, the body and the body's first line number.
+type Header<'a> = (Format, Vec<Element>, &'a [u8], usize);
+
 /// Splits off and parses the header; returns the body and the body's first line number.
-fn parse_header<'a>(
-    name: &str,
-    bytes: &'a [u8],
-) -> Result<(Format, Vec<Element>, &'a [u8], usize), MeshError> {
+fn parse_header<'a>(name: &str, bytes: &'a [u8]) -> Result<Header<'a>, MeshError> {
     let mut pos = 0usize;
     let mut line_no = 0usize;
     let mut format = None;

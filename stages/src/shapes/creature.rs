@@ -119,14 +119,12 @@ pub fn creature(h: f64) -> Creature {
     let cell_center_y = |v: usize| grid.coord(1, net.cell_of_vertex[v][1]) + 0.5 * h;
     let in_legs: Vec<bool> = (0..nv).map(|v| cell_center_y(v) < LEG_REGION_Y).collect();
     // Make positions exactly symmetric: the image of the lower-index cell is written from it.
-    for v in 0..nv {
-        if in_legs[v] {
-            let c = net.cell_of_vertex[v];
-            if c[2] > m[2] - 1 - c[2] {
-                let w = image(v, false, true) as usize;
-                let p = mesh.positions[w];
-                mesh.positions[v] = [p[0], p[1], -p[2]];
-            }
+    for (v, _) in in_legs.iter().enumerate().filter(|&(_, &leg)| leg) {
+        let c = net.cell_of_vertex[v];
+        if c[2] > m[2] - 1 - c[2] {
+            let w = image(v, false, true) as usize;
+            let p = mesh.positions[w];
+            mesh.positions[v] = [p[0], p[1], -p[2]];
         }
     }
     for v in 0..nv {

@@ -246,7 +246,7 @@ pub fn vote(
         groups.extend(parts);
     }
     let first = usize::from(!groups.is_empty());
-    groups[first..].sort_by(|a, b| b.support.cmp(&a.support));
+    groups[first..].sort_by_key(|g| std::cmp::Reverse(g.support));
     groups.truncate(opts.max_symmetries);
     Ok(Votes {
         samples: samples.to_vec(),
@@ -367,6 +367,6 @@ fn components(pairs: &[(u32, u32)], d: &[f64], m: usize, radius: f64) -> Vec<Vec
         by_root.entry(uf.find(i as u32)).or_default().push(p);
     }
     let mut out: Vec<_> = by_root.into_values().collect();
-    out.sort_by(|a, b| b.len().cmp(&a.len()));
+    out.sort_by_key(|c| std::cmp::Reverse(c.len()));
     out
 }
