@@ -193,6 +193,14 @@ fn main() {
         }
     };
     if let Err(e) = result {
+        // A reader that closed the pipe early (`symflow export … | head`) is not a failure.
+        let broken_pipe = e.chain().any(|c| {
+            c.downcast_ref::<std::io::Error>()
+                .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+        });
+        if broken_pipe {
+            std::process::exit(exit::OK);
+        }
         eprintln!("symflow: error: {e:#}");
         let usage = e.downcast_ref::<run::PlanUsage>().is_some();
         std::process::exit(if usage { exit::USAGE } else { exit::FAILURE });

@@ -13,8 +13,33 @@ pub fn write_f64_matrix(
     rows: usize,
     cols: usize,
 ) -> std::io::Result<()> {
+    write(out, data, rows, cols, true)
+}
+
+/// Writes a `(rows, cols)` float64 matrix stored **row-major** in `data` as `.npy`
+/// (`fortran_order: False`).
+///
+/// # Errors
+/// I/O errors of `out`.
+pub fn write_f64_matrix_rows(
+    out: &mut impl Write,
+    data: &[f64],
+    rows: usize,
+    cols: usize,
+) -> std::io::Result<()> {
+    write(out, data, rows, cols, false)
+}
+
+fn write(
+    out: &mut impl Write,
+    data: &[f64],
+    rows: usize,
+    cols: usize,
+    fortran: bool,
+) -> std::io::Result<()> {
     assert_eq!(data.len(), rows * cols, "data does not match its shape");
-    let dict = format!("{{'descr': '<f8', 'fortran_order': True, 'shape': ({rows}, {cols}), }}");
+    let order = if fortran { "True" } else { "False" };
+    let dict = format!("{{'descr': '<f8', 'fortran_order': {order}, 'shape': ({rows}, {cols}), }}");
     // magic (6) + version (2) + header length (2) + dict + padding + '\n', a multiple of 64.
     let unpadded = 10 + dict.len() + 1;
     let pad = (64 - unpadded % 64) % 64;

@@ -21,8 +21,11 @@ pub struct ExportArgs {
     /// Node id in the pipeline.
     #[arg(long)]
     pub node: String,
-    /// What to write: `evals` / `evecs` for spectra, `report` for meshes, `mass` for
-    /// operators, `mesh` (OFF) for meshes.
+    /// What to write: `evals` / `evecs` for spectra, `report` / `mesh` (OFF) for meshes,
+    /// `mass` for operators, `coords` for embeddings and `values` for descriptors (both
+    /// `(n_verts, dim)` row-major .npy), `vertices` for samples. Every artifact also exports
+    /// whole as `--format json` (samples and votes: the sample ids, candidate pairs with their
+    /// support, and the groups).
     #[arg(long)]
     pub what: Option<String>,
     /// Output format (npy for matrices, txt, json).
@@ -135,6 +138,15 @@ fn write_artifact(
         (Artifact::Mesh(m), "mesh", "off") => symflow_stages::mesh::write_off(&m.mesh, out)?,
         (Artifact::Operators(o), "default" | "mass", "txt") => o.mass.iter().for_each(|m| out.extend(format!("{m:.17e}\n").bytes())),
         (Artifact::Operators(o), "mass", "npy") => crate::npy::write_f64_matrix(out, &o.mass, o.mass.len(), 1)?,
+        (Artifact::Embedding(e), "default" | "coords", "npy") => crate::npy::write_f64_matrix_rows(out, &e.coords, e.n_verts, e.dim)?,
+        (Artifact::Descriptor(d), "default" | "values", "npy") => crate::npy::write_f64_matrix_rows(out, &d.values, d.n_verts, d.dim)?,
+        (Artifact::Samples(s), "default" | "vertices", "txt") => s.vertices.iter().for_each(|v| out.extend(format!("{v}\n").bytes())),
+        (Artifact::Embedding(e), "default", "json") => out.extend(serde_json::to_vec(e)?),
+        (Artifact::Descriptor(d), "default", "json") => out.extend(serde_json::to_vec(d)?),
+        (Artifact::Samples(s), "default", "json") => out.extend(serde_json::to_vec(s)?),
+        (Artifact::Votes(v), "default", "json") => out.extend(serde_json::to_vec(v)?),
+        (Artifact::Symmetries(s), "default", "json") => out.extend(serde_json::to_vec(s)?),
+        (Artifact::Report(r), "default", "json") => out.extend(serde_json::to_vec(r)?),
         (a, w, _) => return Err(bad(w, &a.kind().to_string())),
     }
     Ok(())
