@@ -8,7 +8,7 @@ use symflow::exit;
 
 const AFTER_HELP: &str = "\
 Exit codes:
-  0  success
+  0  success (also when the reader of stdout closes the pipe early, as `| head` does)
   1  a run failed (an item failed, unreadable mesh, solver did not converge, I/O error)
   2  bad usage (unknown flag, invalid value, pipeline or profile errors)
   130 interrupted twice with Ctrl-C
@@ -107,7 +107,27 @@ enum BenchCommand {
     Compare(bench_compare::BenchCompareArgs),
 }
 
+/// `println!` panics when stdout is a pipe whose reader has gone (`symflow cache ls | head -1`).
+/// Like other Unix tools, symflow then stops quietly with success; every other panic keeps
+/// the default report.
+fn exit_quietly_on_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let msg = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.starts_with("failed printing to stdout") && msg.contains("Broken pipe") {
+            std::process::exit(exit::OK);
+        }
+        default(info);
+    }));
+}
+
 fn main() {
+    exit_quietly_on_broken_pipe();
     let cli = Cli::parse();
     let level = if cli.quiet {
         "error"
