@@ -6,6 +6,7 @@ mod degenerate;
 mod detection;
 mod engine;
 mod eval;
+mod export;
 mod faults;
 mod hardening;
 mod loaders;
