@@ -37,8 +37,10 @@ pub struct BenchEigsArgs {
     /// Also write the rows as JSON lines to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
-    /// Repeat each measurement (ours and the peer's, interleaved) and keep the fastest, for
-    /// machines with noisy neighbours.
+    /// Repeat each measurement and keep the fastest, for machines with noisy neighbours. Each
+    /// repeat runs the peer (every k) and then ours (every k), so that a slow spell of the
+    /// machine falls on both sides of one repeat: `paired` is the median over repeats of our
+    /// time over the peer's in the same repeat, `ratio` the best against the best.
     #[arg(long, default_value_t = 1)]
     pub repeat: usize,
 }
@@ -147,6 +149,29 @@ fn run_peer(
     Ok(rows)
 }
 
+/// Our measurements of one k over the repeats.
+struct Ours {
+    spectrum: symflow_stages::eigs::Spectrum,
+    stats: symflow_stages::eigs::EigsStats,
+    times: Vec<f64>,
+    peak_mb: f64,
+}
+
+/// The median over repeats of `ours[r] / theirs[r]` (times of the same repeat).
+fn paired_median(ours: &[f64], theirs: &[f64]) -> f64 {
+    let mut r: Vec<f64> = ours.iter().zip(theirs).map(|(a, b)| a / b).collect();
+    if r.is_empty() {
+        return f64::NAN;
+    }
+    r.sort_by(f64::total_cmp);
+    let m = r.len() / 2;
+    if r.len() % 2 == 1 {
+        r[m]
+    } else {
+        0.5 * (r[m - 1] + r[m])
+    }
+}
+
 /// Largest eigenvalue difference relative to the eigenvalue (the first non-zero one for the
 /// zero modes).
 fn max_rel_diff(ours: &[f64], theirs: &[f64]) -> f64 {
@@ -172,7 +197,7 @@ pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Resu
     let bw = read_bandwidth();
     let mut json = args.json.as_ref().map(std::fs::File::create).transpose()?;
     println!(
-        "# symflow bench eigs: threads={threads}, best of {}, read bandwidth {:.1} GB/s; peer: {}",
+        "# symflow bench eigs: threads={threads}, best of {} (peer and ours alternating), read bandwidth {:.1} GB/s; peer: {}",
         args.repeat.max(1),
         bw / 1e9,
         args.peer_python
@@ -183,8 +208,8 @@ pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Resu
             ))
     );
     println!(
-        "{:<16} {:>7} {:>4} {:>6} {:>6} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>4} {:>8} {:>8} {:>6} {:>8} {:>7}",
-        "mesh", "n", "k", "load", "lap", "factor", "iter", "eigs", "floor", "pk_MB", "res", "rst", "scipy", "py_pkMB", "ratio", "max_rel", "py_lap"
+        "{:<16} {:>7} {:>4} {:>6} {:>6} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>4} {:>8} {:>8} {:>6} {:>6} {:>8} {:>7}",
+        "mesh", "n", "k", "load", "lap", "factor", "iter", "eigs", "floor", "pk_MB", "res", "rst", "scipy", "py_pkMB", "ratio", "paired", "max_rel", "py_lap"
     );
     for name in &args.meshes {
         reset_peak_rss();
@@ -210,29 +235,16 @@ pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Resu
             short.replace(':', "_")
         ));
         std::fs::create_dir_all(&tmp)?;
-        let peer = match &args.peer_python {
-            Some(py) => {
-                let file = if is_builtin(name) {
-                    let f = tmp.join("mesh.off");
-                    let mut w = std::io::BufWriter::new(std::fs::File::create(&f)?);
-                    write_off(&loaded.mesh, &mut w)?;
-                    w.flush()?;
-                    f.display().to_string()
-                } else {
-                    name.clone()
-                };
-                let mut best = run_peer(args, py, &file, threads, &tmp)?;
-                for _ in 1..args.repeat {
-                    for (k, row) in run_peer(args, py, &file, threads, &tmp)? {
-                        if let Some(b) = best.get_mut(&k) {
-                            if row.eigsh < b.eigsh {
-                                *b = row;
-                            }
-                        }
-                    }
-                }
-                Some(best)
+        // The peer's mesh file (a built-in shape is written out for it).
+        let peer_file = match &args.peer_python {
+            Some(_) if is_builtin(name) => {
+                let f = tmp.join("mesh.off");
+                let mut w = std::io::BufWriter::new(std::fs::File::create(&f)?);
+                write_off(&loaded.mesh, &mut w)?;
+                w.flush()?;
+                Some(f.display().to_string())
             }
+            Some(_) => Some(name.clone()),
             None => None,
         };
         // Time of one block solve, for the floor.
@@ -248,22 +260,52 @@ pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Resu
         }
         let per_solve = t.elapsed().as_secs_f64() / 5.0;
         drop(si);
-        for &k in &args.k {
-            reset_peak_rss();
-            let opts = EigsOptions {
-                k,
-                ..Default::default()
-            };
-            let (s, mut stats) = eigs_with_stats(&ops, &opts, par)?;
-            for _ in 1..args.repeat {
-                let (_, again) = eigs_with_stats(&ops, &opts, par)?;
-                if again.factor_seconds + again.iterate_seconds
-                    < stats.factor_seconds + stats.iterate_seconds
-                {
-                    stats = again;
+        // Per k: the peer's fastest row and every repeat's time; our spectrum, fastest stats,
+        // every repeat's time and the largest peak.
+        let mut peer_best: HashMap<usize, PeerRow> = HashMap::new();
+        let mut peer_times: HashMap<usize, Vec<f64>> = HashMap::new();
+        let mut ours: HashMap<usize, Ours> = HashMap::new();
+        for _ in 0..args.repeat.max(1) {
+            if let (Some(py), Some(file)) = (&args.peer_python, &peer_file) {
+                for (k, row) in run_peer(args, py, file, threads, &tmp)? {
+                    peer_times.entry(k).or_default().push(row.eigsh);
+                    match peer_best.get(&k) {
+                        Some(b) if b.eigsh <= row.eigsh => {}
+                        _ => {
+                            peer_best.insert(k, row);
+                        }
+                    }
                 }
             }
-            let peak_mb = peak_rss_bytes().map_or(f64::NAN, |b| b as f64 / 1048576.0);
+            for &k in &args.k {
+                reset_peak_rss();
+                let opts = EigsOptions {
+                    k,
+                    ..Default::default()
+                };
+                let (s, stats) = eigs_with_stats(&ops, &opts, par)?;
+                let peak = peak_rss_bytes().map_or(f64::NAN, |b| b as f64 / 1048576.0);
+                let total = stats.factor_seconds + stats.iterate_seconds;
+                let o = ours.entry(k).or_insert_with(|| Ours {
+                    spectrum: s,
+                    stats: stats.clone(),
+                    times: Vec::new(),
+                    peak_mb: peak,
+                });
+                if total < o.stats.factor_seconds + o.stats.iterate_seconds {
+                    o.stats = stats;
+                }
+                o.times.push(total);
+                o.peak_mb = o.peak_mb.max(peak);
+            }
+        }
+        for &k in &args.k {
+            let Ours {
+                spectrum: s,
+                stats,
+                times,
+                peak_mb,
+            } = ours.remove(&k).expect("every k ran");
             let res = s.max_relative_residual();
             let eig_total = stats.factor_seconds + stats.iterate_seconds;
             let floor = match s.solver {
@@ -278,8 +320,11 @@ pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Resu
                 }
                 SolverUsed::Dense => f64::NAN,
             };
-            let p = peer.as_ref().and_then(|p| p.get(&k)).cloned();
-            let (scipy, ratio, diff, py_pk, py_lap) = match &p {
+            let p = peer_best.get(&k);
+            let paired = peer_times
+                .get(&k)
+                .map_or(f64::NAN, |pt| paired_median(&times, pt));
+            let (scipy, ratio, diff, py_pk, py_lap) = match p {
                 Some(p) => (
                     p.eigsh,
                     eig_total / p.eigsh,
@@ -290,8 +335,8 @@ pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Resu
                 None => (f64::NAN, f64::NAN, f64::NAN, f64::NAN, f64::NAN),
             };
             println!(
-                "{:<16} {:>7} {:>4} {:>6.3} {:>6.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.0} {:>7.0e} {:>4} {:>8.3} {:>8.0} {:>6.3} {:>8.1e} {:>7.3}",
-                short, n, k, t_load, t_lap, stats.factor_seconds, stats.iterate_seconds, eig_total, floor, peak_mb, res, s.restarts, scipy, py_pk, ratio, diff, py_lap
+                "{:<16} {:>7} {:>4} {:>6.3} {:>6.3} {:>7.3} {:>7.3} {:>7.3} {:>7.3} {:>7.0} {:>7.0e} {:>4} {:>8.3} {:>8.0} {:>6.3} {:>6.3} {:>8.1e} {:>7.3}",
+                short, n, k, t_load, t_lap, stats.factor_seconds, stats.iterate_seconds, eig_total, floor, peak_mb, res, s.restarts, scipy, py_pk, ratio, paired, diff, py_lap
             );
             if let Some(f) = json.as_mut() {
                 let row = serde_json::json!({
@@ -299,7 +344,9 @@ pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Resu
                     "factor_s": stats.factor_seconds, "iterate_s": stats.iterate_seconds, "eigs_s": eig_total,
                     "floor_s": floor, "per_block_solve_s": per_solve, "factor_nnz": stats.factor_nnz,
                     "peak_rss_mb": peak_mb, "max_residual_rel": res, "restarts": s.restarts, "block_solves": s.block_solves,
-                    "scipy_eigsh_s": scipy, "scipy_assembly_s": py_lap, "scipy_peak_rss_mb": py_pk, "ratio_vs_scipy": ratio, "max_rel_eval_diff": diff,
+                    "scipy_eigsh_s": scipy, "scipy_assembly_s": py_lap, "scipy_peak_rss_mb": py_pk, "ratio_vs_scipy": ratio,
+                    "ratio_paired_median": paired, "eigs_s_per_repeat": times, "scipy_eigsh_s_per_repeat": peer_times.get(&k),
+                    "max_rel_eval_diff": diff,
                 });
                 writeln!(f, "{row}")?;
             }
@@ -307,4 +354,17 @@ pub fn run(args: &BenchEigsArgs, par: faer::Par, threads: usize) -> anyhow::Resu
         let _ = std::fs::remove_dir_all(&tmp);
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::paired_median;
+
+    #[test]
+    fn the_paired_ratio_is_the_median_of_same_repeat_ratios() {
+        // A slow spell in repeat 2 slows both sides: it does not move the median.
+        assert_eq!(paired_median(&[1.0, 4.0, 1.2], &[4.0, 8.0, 4.0]), 0.3);
+        assert_eq!(paired_median(&[1.0, 2.0], &[4.0, 4.0]), 0.375);
+        assert!(paired_median(&[], &[]).is_nan());
+    }
 }

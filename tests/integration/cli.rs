@@ -90,3 +90,62 @@ fn a_reader_that_closes_the_pipe_early_is_not_an_error() {
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     }
 }
+
+#[test]
+fn bench_eigs_keeps_the_fastest_of_its_repeats() {
+    let json = std::env::temp_dir().join(format!("symflow-bench-{}.jsonl", std::process::id()));
+    let out = symflow()
+        .args([
+            "bench",
+            "eigs",
+            "builtin:icosphere:3",
+            "--k",
+            "10",
+            "20",
+            "--repeat",
+            "3",
+            "--threads",
+            "1",
+            "--json",
+        ])
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        stdout.starts_with("# symflow bench eigs: threads=1, best of 3"),
+        "{stdout}"
+    );
+    assert_eq!(
+        stdout.lines().count(),
+        4,
+        "header, column names, one row per k: {stdout}"
+    );
+    let rows: Vec<serde_json::Value> = std::fs::read_to_string(&json)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let _ = std::fs::remove_file(&json);
+    assert_eq!(rows.len(), 2);
+    for (row, k) in rows.iter().zip([10, 20]) {
+        assert_eq!(row["k"], k);
+        let times: Vec<f64> = row["eigs_s_per_repeat"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| t.as_f64().unwrap())
+            .collect();
+        assert_eq!(times.len(), 3);
+        let best = times.iter().copied().fold(f64::INFINITY, f64::min);
+        assert!((row["eigs_s"].as_f64().unwrap() - best).abs() < 1e-12);
+        assert!(row["max_residual_rel"].as_f64().unwrap() < 1e-8);
+        // No peer: its columns are empty.
+        assert!(row["scipy_eigsh_s"].is_null() && row["ratio_paired_median"].is_null());
+    }
+}
