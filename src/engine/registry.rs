@@ -179,3 +179,44 @@ pub fn describe() -> String {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    /// The `pipeline` fuzz target's dictionary names every param and enum variant of every
+    /// kind, so that new params are reached by the fuzzer without being guessed byte by byte.
+    #[test]
+    fn the_fuzz_dictionary_names_every_param() {
+        let dict = include_str!("../../fuzz/dicts/pipeline.dict");
+        let words: std::collections::HashSet<&str> = dict
+            .lines()
+            .filter_map(|l| l.trim().strip_prefix('"')?.strip_suffix('"'))
+            .collect();
+        for k in super::kinds() {
+            let text = &k.defaults;
+            let mut missing = Vec::new();
+            for (i, _) in text.match_indices(':') {
+                let name: String = text[..i]
+                    .chars()
+                    .rev()
+                    .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                    .collect::<Vec<_>>()
+                    .into_iter()
+                    .rev()
+                    .collect();
+                if !name.is_empty() && !words.contains(name.as_str()) {
+                    missing.push(name);
+                }
+            }
+            for word in text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')) {
+                if word.starts_with(|c: char| c.is_ascii_uppercase()) && !words.contains(word) {
+                    missing.push(word.to_string());
+                }
+            }
+            assert!(
+                missing.is_empty(),
+                "fuzz/dicts/pipeline.dict lacks {missing:?} of `{}`",
+                k.kind
+            );
+        }
+    }
+}
