@@ -15,23 +15,10 @@ Usage (numpy and scipy, e.g. the peer venv of ../shared/bench):
         --data ../shared/data/faust_5k
 """
 import argparse, os, subprocess, tempfile
-import numpy as np, scipy.sparse as sp, scipy.sparse.csgraph as cg
+import numpy as np, scipy.sparse.csgraph as cg
 from scipy.spatial import cKDTree
 
-
-def read_off(path):
-    t = open(path).read().split()
-    nv, nf = int(t[1]), int(t[2])
-    V = np.array(t[4:4 + 3 * nv], float).reshape(nv, 3)
-    F = np.array(t[4 + 3 * nv:4 + 3 * nv + 4 * nf], int).reshape(nf, 4)[:, 1:]
-    return V, F
-
-
-def edge_graph(V, F):
-    e = np.vstack([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
-    w = np.linalg.norm(V[e[:, 0]] - V[e[:, 1]], axis=1)
-    G = sp.coo_matrix((w, (e[:, 0], e[:, 1])), shape=(len(V),) * 2).tocsr()
-    return G.maximum(G.T)
+from meshes import edge_graph, read_off
 
 
 def errors(G, T, a, b, scale):

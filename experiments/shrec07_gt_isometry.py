@@ -17,26 +17,12 @@ import argparse
 import os
 
 import numpy as np
-import scipy.sparse as sp
 import scipy.sparse.csgraph as cg
+
+from meshes import edge_graph, read_off
 
 CLASSES = {1: [1, 3, 12], 3: [41, 44, 48], 4: [61, 62, 74], 5: [81, 83, 92],
            9: [162, 165, 177], 12: [221, 224, 229], 20: [381, 384, 393]}
-
-
-def read_off(path):
-    t = open(path).read().split()
-    nv, nf = int(t[1]), int(t[2])
-    V = np.array(t[4:4 + 3 * nv], float).reshape(nv, 3)
-    F = np.array(t[4 + 3 * nv:4 + 3 * nv + 4 * nf], int).reshape(nf, 4)[:, 1:]
-    return V, F
-
-
-def edge_graph(V, F):
-    e = np.vstack([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
-    w = np.linalg.norm(V[e[:, 0]] - V[e[:, 1]], axis=1)
-    G = sp.coo_matrix((w, (e[:, 0], e[:, 1])), shape=(len(V),) * 2).tocsr()
-    return G.maximum(G.T)
 
 
 def mirror(data, cls):

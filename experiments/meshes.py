@@ -1,0 +1,21 @@
+"""Mesh helpers shared by the experiment scripts (numpy, scipy): an OFF reader and the
+edge graph that Dijkstra geodesics run on."""
+import numpy as np
+import scipy.sparse as sp
+
+
+def read_off(path):
+    """Vertices `(n, 3)` and triangles `(f, 3)` of a triangle-only OFF file."""
+    t = open(path).read().split()
+    nv, nf = int(t[1]), int(t[2])
+    V = np.array(t[4:4 + 3 * nv], float).reshape(nv, 3)
+    F = np.array(t[4 + 3 * nv:4 + 3 * nv + 4 * nf], int).reshape(nf, 4)[:, 1:]
+    return V, F
+
+
+def edge_graph(V, F):
+    """The symmetric sparse graph of the mesh edges, weighted by their lengths."""
+    e = np.vstack([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    w = np.linalg.norm(V[e[:, 0]] - V[e[:, 1]], axis=1)
+    G = sp.coo_matrix((w, (e[:, 0], e[:, 1])), shape=(len(V),) * 2).tocsr()
+    return G.maximum(G.T)
