@@ -6,7 +6,7 @@ use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use symflow_stages::characterize::SymmetryReport;
-use symflow_stages::fmap::SymmetryKind;
+use symflow_stages::fmap::{Origin, SymmetryKind};
 use symflow_stages::stage::Artifact;
 
 /// Version of the `symmetries.json` schema.
@@ -100,6 +100,7 @@ pub fn symmetries_json(mesh: &str, source: &str, report: &SymmetryReport) -> ser
             serde_json::json!({
                 "id": s.id,
                 "kind": match s.kind { SymmetryKind::Global => "global", SymmetryKind::Partial => "partial" },
+                "origin": match s.origin { Origin::Vote => "vote", Origin::Extrinsic => "extrinsic" },
                 "support": s.support,
                 "coverage": s.coverage,
                 "distortion": s.distortion,

@@ -11,6 +11,9 @@ use std::path::{Path, PathBuf};
 use symflow::eval::{ground_truth_beside, score_map, Score, ScoreOptions};
 use symflow::stages::mesh::{clean, read_mesh, CleanOptions, ReadOptions};
 
+use symflow::stages::detect::{detect_symmetries, DetectOptions};
+use symflow::stages::fmap::{Origin, SymmetryKind};
+
 use crate::detection::detect;
 use crate::support::data_dir;
 
@@ -150,6 +153,61 @@ fn shrec07_reflection_classes_mostly_mapped() {
         s.len() - f.len(),
         s.len()
     );
+}
+
+/// Teddy 162, the one SHREC'07 failure: one arm bent down to its leg makes its ground-truth
+/// left ↔ right mirror far from an isometry. An extrinsic seed (its second principal plane)
+/// finds that mirror, but a front ↔ back reflection is more isometric still, so no
+/// isometry-based choice makes it symmetry 0; the test keeps both facts measured, and keeps
+/// the seeds from changing symmetry 0.
+#[test]
+fn shrec07_teddy_162_mirror_is_found_by_a_seed_but_is_not_the_most_isometric() {
+    let Some(data) = data_dir("shrec07 teddy 162") else {
+        return;
+    };
+    let f = data.join("shrec07_watertight/meshes/162.off");
+    let gt = ground_truth_beside(&f).unwrap().unwrap();
+    let raw = read_mesh(&f, &ReadOptions::default()).unwrap();
+    let (mesh, _) = clean(&raw, "162", &CleanOptions::default()).unwrap();
+    let mut opts = DetectOptions::default();
+    opts.fmap.extrinsic_seeds = 3;
+    let d = detect_symmetries(&mesh, &opts, faer::Par::rayon(2)).unwrap();
+    let plain = detect(&mesh);
+    assert_eq!(d.report.symmetries[0].map, plain.report.symmetries[0].map);
+    let score = |map: &[i32]| {
+        score_map(
+            &mesh,
+            map,
+            &gt.pairs,
+            &ScoreOptions::default(),
+            faer::Par::rayon(2),
+        )
+        .unwrap()
+        .fraction_under(0.25)
+    };
+    let globals: Vec<_> = d
+        .report
+        .symmetries
+        .iter()
+        .filter(|s| s.kind == SymmetryKind::Global)
+        .collect();
+    let right: Vec<_> = globals.iter().filter(|s| score(&s.map) >= 0.99).collect();
+    assert!(
+        right.iter().any(|s| s.origin == Origin::Extrinsic),
+        "no seeded map follows the ground truth"
+    );
+    let best = globals
+        .iter()
+        .map(|s| s.distortion)
+        .fold(f64::INFINITY, f64::min);
+    for s in &right {
+        eprintln!(
+            "162: symmetry {} ({:?}) follows the ground truth, distortion {:.4}; the most \
+             isometric global map has {best:.4}",
+            s.id, s.origin, s.distortion
+        );
+        assert!(s.distortion > 1.2 * best);
+    }
 }
 
 #[test]

@@ -8,7 +8,7 @@ use symflow::stages::bdm::{biharmonic_embedding, exact_biharmonic_distances, Bdm
 use symflow::stages::descriptors::{hks, relative_l1, wks, HksOptions, WksOptions};
 use symflow::stages::detect::{detect_symmetries, DetectOptions, Detection};
 use symflow::stages::eigs::{eigs, EigsOptions, SolverKind, Spectrum};
-use symflow::stages::fmap::SymmetryKind;
+use symflow::stages::fmap::{Origin, SymmetryKind};
 use symflow::stages::geodesic::{HeatGeodesics, HeatOptions};
 use symflow::stages::mesh::Mesh;
 use symflow::stages::shapes;
@@ -65,6 +65,31 @@ fn creature_global_map_is_the_known_mirror_and_legs_give_partial_symmetries() {
     assert!(d.report.symmetries[1..]
         .iter()
         .all(|s| s.kind == SymmetryKind::Partial));
+}
+
+/// With extrinsic seeds, the creature's mirror plane gives its voted mirror again (dropped,
+/// noted on symmetry 0) and its other two principal planes, no mirrors of it, give no map:
+/// the report is the default one with that note added.
+#[test]
+fn creature_extrinsic_seeds_repeat_the_mirror_and_add_nothing_false() {
+    let c = shapes::creature(0.035);
+    let plain = detect(&c.mesh);
+    let mut opts = DetectOptions::default();
+    opts.fmap.extrinsic_seeds = 3;
+    let seeded = detect_symmetries(&c.mesh, &opts, faer::Par::rayon(2)).unwrap();
+    let (a, b) = (&plain.report.symmetries, &seeded.report.symmetries);
+    assert_eq!(a.len(), b.len(), "seeds added or removed symmetries");
+    for (x, y) in a.iter().zip(b) {
+        assert_eq!(x.map, y.map, "symmetry {} changed", x.id);
+        assert_eq!(y.origin, Origin::Vote);
+    }
+    assert!(
+        b[0].notes
+            .iter()
+            .any(|n| n.contains("extrinsic seed") && n.contains("again")),
+        "notes of symmetry 0: {:?}",
+        b[0].notes
+    );
 }
 
 #[test]

@@ -119,6 +119,30 @@ fn ply_variants(m: &Mesh) -> Vec<Vec<u8>> {
     ]
 }
 
+/// `text` (a shipped pipeline, one node per line) with every node's params written out in
+/// full from its kind's defaults, so that the fuzzer starts inside every nested param (a
+/// `vote.global` field, an `fmap.dense_sizes` list) instead of having to build it.
+fn with_full_params(text: &str) -> String {
+    let kinds = symflow::engine::registry::kinds();
+    let mut out = String::new();
+    for line in text.lines() {
+        let kind = line
+            .split_once("kind: \"")
+            .and_then(|(_, rest)| rest.split_once('"'))
+            .and_then(|(k, _)| kinds.iter().find(|info| info.kind == k));
+        match (kind, line.trim_end().strip_suffix("),")) {
+            (Some(info), Some(node)) => {
+                let node = node.split_once(", params:").map_or(node, |(head, _)| head);
+                let _ = writeln!(out, "{node}, params: {}),", info.defaults);
+            }
+            _ => {
+                let _ = writeln!(out, "{line}");
+            }
+        }
+    }
+    out
+}
+
 fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let corpus = root.join("corpus");
@@ -139,7 +163,15 @@ fn main() {
             let p = e.unwrap().path();
             if p.extension().is_some_and(|x| x == "ron") {
                 let name = p.file_name().unwrap().to_string_lossy().into_owned();
-                put(&corpus.join(target), &name, &std::fs::read(&p).unwrap());
+                let text = std::fs::read_to_string(&p).unwrap();
+                if target == "pipeline" {
+                    put(
+                        &corpus.join(target),
+                        &format!("full-{name}"),
+                        with_full_params(&text).as_bytes(),
+                    );
+                }
+                put(&corpus.join(target), &name, text.as_bytes());
             }
         }
     }

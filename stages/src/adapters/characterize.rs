@@ -12,7 +12,7 @@ pub struct CharacterizeStage {
 
 impl Stage for CharacterizeStage {
     const KIND: &'static str = "characterize";
-    const VERSION: u32 = 4;
+    const VERSION: u32 = 5;
     const DOC: &'static str =
         "off-diagonality ⟨W,|C|⟩/Σ|C| per symmetry, 1-D symmetry space clusters, distortion, coverage";
     const INPUTS: &'static [Port] = &[

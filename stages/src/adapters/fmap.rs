@@ -11,7 +11,7 @@ pub struct FmapStage {
 
 impl Stage for FmapStage {
     const KIND: &'static str = "fmap";
-    const VERSION: u32 = 5;
+    const VERSION: u32 = 6;
     const DOC: &'static str =
         "functional map per symmetry (least squares + ZoomOut for the global one, grown regions for partial ones)";
     const INPUTS: &'static [Port] = &[

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{cluster_1d, offdiag_score};
 use crate::bdm::Embedding;
-use crate::fmap::{distortion, probes, vertex_areas, Symmetries, SymmetryKind};
+use crate::fmap::{distortion, probes, vertex_areas, Origin, Symmetries, SymmetryKind};
 use crate::mesh::Mesh;
 
 /// Parameters of `characterize`.
@@ -44,6 +44,8 @@ pub struct CharacterizedSymmetry {
     pub id: usize,
     /// Global or partial.
     pub kind: SymmetryKind,
+    /// Voted, or seeded by a mirror plane.
+    pub origin: Origin,
     /// Voting support.
     pub support: u32,
     /// Area fraction of the region where the map is defined.
@@ -105,6 +107,7 @@ pub fn characterize(
             CharacterizedSymmetry {
                 id: 0,
                 kind: s.kind,
+                origin: s.origin,
                 support: s.support,
                 coverage: region.iter().map(|&v| area[v as usize]).sum(),
                 distortion: distortion(emb, &probes, &images),
@@ -126,8 +129,9 @@ pub fn characterize(
             }
         })
         .collect();
-    // Globals first: those fixing at most `max_fixed` of the area before the others, each
-    // set by distortion (the most isometric reflection is id 0); partials by support.
+    // Globals first: those fixing at most `max_fixed` of the area before the others, voted
+    // ones before those seeded by a mirror plane, each set by distortion (the most isometric
+    // voted reflection is id 0); partials by support.
     out.sort_by(|a, b| {
         let (ga, gb) = (
             a.kind == SymmetryKind::Global,
@@ -135,7 +139,9 @@ pub fn characterize(
         );
         gb.cmp(&ga).then(if ga && gb {
             let (fa, fb) = (a.fixed > opts.max_fixed, b.fixed > opts.max_fixed);
-            fa.cmp(&fb).then(a.distortion.total_cmp(&b.distortion))
+            fa.cmp(&fb)
+                .then(a.origin.cmp(&b.origin))
+                .then(a.distortion.total_cmp(&b.distortion))
         } else {
             b.support.cmp(&a.support)
         })

@@ -1,6 +1,7 @@
 //! Transformation-space mapping (paper §III-H): one functional map per voted symmetry, with
 //! its dense vertex map.
 
+mod extrinsic;
 mod fit;
 mod nn;
 mod orientation;
@@ -8,12 +9,13 @@ mod partial;
 mod symmetries;
 mod zoomout;
 
+pub use extrinsic::{mirror_seeds, MirrorSeed};
 pub use fit::{apply_rows, fit_map, fit_rows, nearest_involution, nearest_orthogonal, RowFitter};
 pub use nn::{descend, descend_f32, gather_rows, nearest_rows};
 pub use orientation::{reversed_fraction, sample_triangles, vertex_normals};
 pub(crate) use partial::probes;
 pub use partial::{distortion, partial_map, PartialMap, PartialOptions, PartialRegion};
 pub use symmetries::{
-    symmetry_maps, vertex_areas, FmapOptions, Symmetries, SymmetryKind, SymmetryMap,
+    symmetry_maps, vertex_areas, FmapOptions, Origin, Symmetries, SymmetryKind, SymmetryMap,
 };
 pub use zoomout::{euclidean_fps, global_map, DenseMap, ZoomOutOptions};

@@ -2,9 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::extrinsic::{mirror_seeds, MirrorSeed};
 use super::fit::fit_map;
 use super::partial::{distortion, partial_map, probes, PartialOptions, PartialRegion};
-use super::zoomout::{global_map, ZoomOutOptions};
+use super::zoomout::{global_map, DenseMap, ZoomOutOptions};
 use crate::bdm::Embedding;
 use crate::eigs::Spectrum;
 use crate::mesh::Mesh;
@@ -17,6 +18,16 @@ pub enum SymmetryKind {
     Global,
     /// Defined on a region, −1 elsewhere.
     Partial,
+}
+
+/// Where a symmetry's correspondences came from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Origin {
+    /// A group of the vote (paper §III-G), or a partial one promoted to global.
+    #[default]
+    Vote,
+    /// A mirror plane of the shape in space (`FmapOptions::extrinsic_seeds`).
+    Extrinsic,
 }
 
 /// Parameters of `fmap`.
@@ -40,6 +51,15 @@ pub struct FmapOptions {
     pub promote_ratio: f64,
     /// Fraction of the vertices a partial symmetry must be defined on to be refitted.
     pub promote_coverage: f64,
+    /// Principal planes (0–3, most self-coincident first, see `extrinsic.rs`) whose mirror
+    /// pairing of the samples seeds one more global map each, of origin `Extrinsic`, kept
+    /// unless it repeats a map already found (see [`SAME_MAP`]). `characterize` orders such
+    /// maps after the voted global ones, so symmetry 0 does not change. Off by default: each
+    /// seed costs one more global map (about 0.1–0.3 s on 5k vertices). With 3 on the
+    /// shared benchmarks, the best map of each mesh lowers its error from 0.0272 to 0.0215
+    /// (SCAPE) and sends every SHREC'07 orbit landmark within its orbit (96 of 96, against
+    /// 91); on teddy 162 it is the only map that follows the ground-truth mirror.
+    pub extrinsic_seeds: usize,
 }
 
 impl Default for FmapOptions {
@@ -51,6 +71,7 @@ impl Default for FmapOptions {
             partial_mu: 0.1,
             promote_ratio: 0.2,
             promote_coverage: 0.4,
+            extrinsic_seeds: 0,
         }
     }
 }
@@ -60,7 +81,9 @@ impl Default for FmapOptions {
 pub struct SymmetryMap {
     /// Global or partial.
     pub kind: SymmetryKind,
-    /// The voted vertex pairs it came from.
+    /// Voted, or seeded by a mirror plane.
+    pub origin: Origin,
+    /// The voted vertex pairs it came from (an extrinsic seed's: sample, image).
     pub pairs: Vec<[u32; 2]>,
     /// Voting support.
     pub support: u32,
@@ -128,6 +151,7 @@ pub fn symmetry_maps(
                 let d = global_map(mesh, spec, emb, &mass, &g.pairs, &opts.zoomout);
                 SymmetryMap {
                     kind: SymmetryKind::Global,
+                    origin: Origin::Vote,
                     pairs: g.pairs.clone(),
                     support: g.support,
                     fmap: d.fmap,
@@ -151,6 +175,7 @@ pub fn symmetry_maps(
                 );
                 SymmetryMap {
                     kind: SymmetryKind::Partial,
+                    origin: Origin::Vote,
                     pairs: g.pairs.clone(),
                     support: g.support,
                     fmap,
@@ -184,7 +209,148 @@ pub fn symmetry_maps(
         .collect();
     let mut maps: Vec<SymmetryMap> = maps;
     promote_whole_partial(mesh, spec, emb, &mass, &mut maps, opts);
+    if opts.extrinsic_seeds > 0 {
+        add_extrinsic(mesh, spec, emb, &mass, &votes.samples, &mut maps, opts);
+    }
     Symmetries { n_verts: n, maps }
+}
+
+/// A seeded map *repeats* a global map already found when this fraction of probe vertices
+/// or more have images within [`NEAR`] × the diameter of that map's (biharmonic distance).
+const SAME_MAP: f64 = 0.8;
+/// See [`SAME_MAP`].
+const NEAR: f64 = 0.05;
+/// A seeded map is dropped when its distortion is above this multiple of the best voted
+/// global map's (of the best seeded one's when the vote found none): a plane that is no
+/// mirror of the shape gives a map far from an isometry (0.098 against 0.011 on a SHREC'07
+/// fish), while the ground-truth mirror of teddy 162 is 1.13 × the voted maps'.
+const MAX_SEED_DISTORTION: f64 = 2.0;
+
+/// A seeded map is dropped when more than this fraction of probe vertices stay within
+/// [`FIXED_RADIUS`] × diameter of themselves: a mirror seed of a posed human (front ↔ back)
+/// can fall into the identity on the torso, fixing 25–37 % of it, where the reflection
+/// fixes 2–5 % (the thin band along its plane). `characterize` orders global maps that fix
+/// more than 20 % of the area last for the same reason.
+const SEED_MAX_FIXED: f64 = 0.2;
+/// See [`SEED_MAX_FIXED`].
+const FIXED_RADIUS: f64 = 0.01;
+
+/// Fraction of 200 probe vertices that `map` sends within [`FIXED_RADIUS`] × diameter of
+/// themselves.
+fn near_fixed_fraction(emb: &Embedding, map: &[i32]) -> f64 {
+    let all: Vec<u32> = (0..map.len() as u32)
+        .filter(|&v| map[v as usize] >= 0)
+        .collect();
+    let pr = probes(&all, 200);
+    let fixed = pr
+        .iter()
+        .filter(|&&v| emb.dist(v as usize, map[v as usize] as usize) < FIXED_RADIUS * emb.diameter)
+        .count();
+    fixed as f64 / pr.len().max(1) as f64
+}
+
+/// Fraction of 200 probe vertices whose images under `a` and `b` are within
+/// [`NEAR`] × diameter of each other.
+fn agreement(emb: &Embedding, a: &[i32], b: &[i32]) -> f64 {
+    let all: Vec<u32> = (0..a.len() as u32)
+        .filter(|&v| a[v as usize] >= 0 && b[v as usize] >= 0)
+        .collect();
+    let pr = probes(&all, 200);
+    let near = pr
+        .iter()
+        .filter(|&&v| {
+            let (x, y) = (a[v as usize] as usize, b[v as usize] as usize);
+            emb.dist(x, y) < NEAR * emb.diameter
+        })
+        .count();
+    near as f64 / pr.len().max(1) as f64
+}
+
+/// Appends the global maps seeded by the first `opts.extrinsic_seeds` mirror planes of
+/// `mesh` that do not repeat a global map of `maps` (a repeat is noted on the map it
+/// repeats).
+fn add_extrinsic(
+    mesh: &Mesh,
+    spec: &Spectrum,
+    emb: &Embedding,
+    mass: &[f64],
+    samples: &[u32],
+    maps: &mut Vec<SymmetryMap>,
+    opts: &FmapOptions,
+) {
+    use rayon::prelude::*;
+    let seeds: Vec<MirrorSeed> = mirror_seeds(mesh, mass, samples)
+        .into_iter()
+        .take(opts.extrinsic_seeds.min(3))
+        .collect();
+    let found: Vec<(MirrorSeed, DenseMap)> = seeds
+        .into_par_iter()
+        .map(|seed| {
+            let d = global_map(mesh, spec, emb, mass, &seed.pairs, &opts.zoomout);
+            (seed, d)
+        })
+        .collect();
+    // The reference distortion: voted global maps that are no near-identity.
+    let voted: Vec<f64> = maps
+        .iter()
+        .filter(|m| {
+            m.kind == SymmetryKind::Global && near_fixed_fraction(emb, &m.map) <= SEED_MAX_FIXED
+        })
+        .map(|m| whole_distortion(emb, &m.map))
+        .collect();
+    let as_i32 = |d: &DenseMap| d.map.iter().map(|&t| t as i32).collect::<Vec<i32>>();
+    let seeded: Vec<f64> = found
+        .iter()
+        .map(|f| whole_distortion(emb, &as_i32(&f.1)))
+        .collect();
+    let reference = voted
+        .iter()
+        .chain(if voted.is_empty() { &seeded[..] } else { &[] })
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    for ((seed, d), dist) in found.into_iter().zip(seeded) {
+        let map = as_i32(&d);
+        let what = format!(
+            "extrinsic seed: the mirror through the plane of normal ({:.3}, {:.3}, {:.3}) \
+             (residual {:.4} √area)",
+            seed.normal[0], seed.normal[1], seed.normal[2], seed.residual
+        );
+        let near_fixed = near_fixed_fraction(emb, &map);
+        if near_fixed > SEED_MAX_FIXED {
+            tracing::info!(
+                "{what}: {near_fixed:.2} of the probes stay in place (part identity), dropped"
+            );
+            continue;
+        }
+        if dist > MAX_SEED_DISTORTION * reference {
+            tracing::info!(
+                "{what}: distortion {dist:.4} > {MAX_SEED_DISTORTION} × {reference:.4}, dropped"
+            );
+            continue;
+        }
+        let repeats = maps.iter().position(|m| {
+            m.kind == SymmetryKind::Global && agreement(emb, &m.map, &map) >= SAME_MAP
+        });
+        if let Some(i) = repeats {
+            tracing::info!("{what}: repeats global map {i}, dropped");
+            maps[i]
+                .notes
+                .push(format!("{what} gives this map again (dropped)"));
+            continue;
+        }
+        let mut notes = vec![what];
+        notes.extend(d.notes);
+        maps.push(SymmetryMap {
+            kind: SymmetryKind::Global,
+            origin: Origin::Extrinsic,
+            pairs: seed.pairs,
+            support: 0,
+            fmap: d.fmap,
+            k: d.k,
+            map,
+            notes,
+        });
+    }
 }
 
 /// A map fixing more than this fraction of the vertices is near the identity (which has no

@@ -66,6 +66,14 @@ pub struct ZoomOutOptions {
     /// the best-scoring run was a half turn (left ↔ right and front ↔ back, score 0.032)
     /// and the reflection scored 0.048.
     pub prefer_reflection: f64,
+    /// Laplacian-commutativity damping of the dense fits: entry `(i, j)` of each fitted `C`
+    /// (size `k`) is divided by `1 + commute·((λ_i − λ_j)/λ_k)²` before the projection (an
+    /// isometry's `C` commutes with `Λ`, Ovsjanikov et al. 2012 §5). 0: off. Off by
+    /// default: at 100 it lowers the mean error of symmetry 0 on TOSCA 5k (0.0105 → 0.0094),
+    /// FAUST (0.0237 → 0.0225), SCAPE (0.0275 → 0.0243) and TOSCA high-res (0.0269 →
+    /// 0.0263), but two less isometric SHREC'07 shapes lose landmarks (teddy 177: 19 of 20
+    /// under 0.25; fish 224: 4 of 6), and 30 or 200 do the same.
+    pub commute: f64,
 }
 
 impl Default for ZoomOutOptions {
@@ -83,6 +91,7 @@ impl Default for ZoomOutOptions {
             orthogonal: true,
             involution: false,
             prefer_reflection: 2.0,
+            commute: 0.0,
         }
     }
 }
@@ -357,6 +366,15 @@ pub fn global_map(
     let x32_r = to_f32(&x_r);
     for &k in &sizes {
         let mut c = leading_block(&fitter.fit(take_rows(&x_r, kr, &map)), kr, k);
+        if opts.commute > 0.0 {
+            let lk = spec.evals[k - 1].abs().max(f64::MIN_POSITIVE);
+            for j in 0..k {
+                for i in 0..k {
+                    let d = (spec.evals[i] - spec.evals[j]) / lk;
+                    c[j * k + i] /= 1.0 + opts.commute * d * d;
+                }
+            }
+        }
         if opts.orthogonal && opts.involution {
             c = nearest_involution(&c, k);
         } else if opts.orthogonal {
