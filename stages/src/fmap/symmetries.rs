@@ -54,8 +54,9 @@ pub struct FmapOptions {
     /// Principal planes (0–3, most self-coincident first, see `extrinsic.rs`) whose mirror
     /// pairing of the samples seeds one more global map each, of origin `Extrinsic`, kept
     /// unless it repeats a map already found (see [`SAME_MAP`]). `characterize` orders such
-    /// maps after the voted global ones, so symmetry 0 does not change. Off by default: each
-    /// seed costs one more global map (about 0.1–0.3 s on 5k vertices). With 3 on the
+    /// maps after the voted global ones, so symmetry 0 does not change (unless every voted
+    /// one fixes too much of the shape). Off by default: each seed costs one more global map
+    /// (TOSCA 5k, 2 threads, cold: 0.42 s per mesh without seeds, 0.92 s with 3). With 3 on the
     /// shared benchmarks, the best map of each mesh lowers its error from 0.0272 to 0.0215
     /// (SCAPE) and sends every SHREC'07 orbit landmark within its orbit (96 of 96, against
     /// 91); on teddy 162 it is the only map that follows the ground-truth mirror.
