@@ -175,6 +175,19 @@ fn main() {
             }
         }
     }
+    // One node of each kind alone with its full default params: short inputs in which most
+    // bytes are params, so mutations reach each kind's param checks (`Stage::new`) often.
+    for info in symflow::engine::registry::kinds() {
+        let text = format!(
+            "Pipeline(version: 1, nodes: [(id: \"n\", kind: \"{}\", params: {})])\n",
+            info.kind, info.defaults
+        );
+        put(
+            &corpus.join("pipeline"),
+            &format!("kind-{}.ron", info.kind),
+            text.as_bytes(),
+        );
+    }
     // Checkpoints of real artifacts: a mesh and a spectrum.
     let (mesh, report) = clean(&icosphere(1), "seed", &CleanOptions::default()).unwrap();
     let ops = cotan_laplacian(&mesh, &LaplacianOptions::default()).unwrap();
