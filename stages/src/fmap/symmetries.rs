@@ -57,9 +57,10 @@ pub struct FmapOptions {
     /// maps after the voted global ones, so symmetry 0 does not change (unless every voted
     /// one fixes too much of the shape). Off by default: each seed costs one more global map
     /// (TOSCA 5k, 2 threads, cold: 0.42 s per mesh without seeds, 0.92 s with 3). With 3 on the
-    /// shared benchmarks, the best map of each mesh lowers its error from 0.0272 to 0.0215
-    /// (SCAPE) and sends every SHREC'07 orbit landmark within its orbit (96 of 96, against
-    /// 91); on teddy 162 it is the only map that follows the ground-truth mirror.
+    /// shared benchmarks, the best map of each mesh lowers its mean error from 0.0273 to
+    /// 0.0219 (SCAPE) and from 0.0311 to 0.0225 (SHREC'07), and 93 of the 96 SHREC'07 orbit
+    /// landmarks are sent within their orbit by some map (91 without); on teddy 162 a seeded
+    /// map is the only one that follows the ground-truth mirror.
     pub extrinsic_seeds: usize,
 }
 
