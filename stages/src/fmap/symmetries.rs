@@ -52,15 +52,17 @@ pub struct FmapOptions {
     /// Fraction of the vertices a partial symmetry must be defined on to be refitted.
     pub promote_coverage: f64,
     /// Principal planes (0–3, most self-coincident first, see `extrinsic.rs`) whose mirror
-    /// pairing of the samples seeds one more global map each, of origin `Extrinsic`, kept
-    /// unless it repeats a map already found (see [`SAME_MAP`]). `characterize` orders such
-    /// maps after the voted global ones, so symmetry 0 does not change (unless every voted
-    /// one fixes too much of the shape). Off by default: each seed costs one more global map
-    /// (TOSCA 5k, 2 threads, cold: 0.42 s per mesh without seeds, 0.92 s with 3). With 3 on the
-    /// shared benchmarks, the best map of each mesh lowers its mean error from 0.0273 to
-    /// 0.0219 (SCAPE) and from 0.0311 to 0.0225 (SHREC'07), and 93 of the 96 SHREC'07 orbit
-    /// landmarks are sent within their orbit by some map (91 without); on teddy 162 a seeded
-    /// map is the only one that follows the ground-truth mirror.
+    /// pairing of the samples seeds one more global map each, of origin `Extrinsic`; a
+    /// seeded map is dropped when it is a part identity ([`SEED_MAX_FIXED`]), far less
+    /// isometric than the voted ones ([`MAX_SEED_DISTORTION`]) or a repeat ([`SAME_MAP`]).
+    /// `characterize` orders seeded maps after the voted global ones, so symmetry 0 does not
+    /// change unless every voted one fixes too much of the shape. Off by default: each seed
+    /// costs one more global map (TOSCA 5k, 2 threads, cold: 0.42 s per mesh without seeds,
+    /// 0.92 s with 3). With 3 on the shared benchmarks, the best map of each mesh lowers its
+    /// mean error from 0.0273 to 0.0219 (SCAPE) and from 0.0311 to 0.0225 (SHREC'07), and 93
+    /// of the 96 SHREC'07 orbit landmarks are sent within their orbit by some map (91
+    /// without); on teddy 162 a seeded map is the only one that follows the ground-truth
+    /// mirror.
     pub extrinsic_seeds: usize,
 }
 
