@@ -53,7 +53,7 @@ pub struct FmapOptions {
     pub promote_coverage: f64,
     /// Principal planes (0–3, most self-coincident first, see `extrinsic.rs`) whose mirror
     /// pairing of the samples seeds one more global map each, of origin `Extrinsic`; a
-    /// seeded map is dropped when it is a part identity (`SEED_MAX_FIXED` in this file), far less
+    /// seeded map is dropped when it is a part identity (`SEED_MAX_FIXED`), far less
     /// isometric than the voted ones (`MAX_SEED_DISTORTION`) or a repeat (`SAME_MAP`).
     /// `characterize` orders seeded maps after the voted global ones, so symmetry 0 does not
     /// change unless every voted one fixes too much of the shape. Off by default: each seed
