@@ -6,7 +6,12 @@ isometric distortion of the GT and of symflow's symmetry 0 on the same 300 GT sa
 (mean |d(a_i, a_j) − d(T a_i, T a_j)| / √area), the error of the GT fitted as a functional
 map at k = 100 (the best a k = 100 spectral map can represent), and that oracle after 6 of
 ZoomOut's dense iterations (`C = Φᵀ M Φ[T]`, orthogonal projection, nearest neighbour), as
-symflow's fmap stage runs them. Geodesics are Dijkstra on the edges (a little above the
+symflow's fmap stage runs them. Last, the error of a mirror in space: the reflection through
+the plane fitted to the GT pairs (normal: the principal direction of a − T a, through the
+pairs' midpoints), snapped to the nearest vertex. On some rest poses it is closer to the
+annotation than symflow's intrinsic map (tr_reg_000: 0.0102 against 0.0235; tr_reg_050:
+0.0174 against 0.0226), a sign that the annotation is a mirror of the template in space
+more than an isometry of each scan; on raised arms it is far off (tr_reg_015: 0.118). Geodesics are Dijkstra on the edges (a little above the
 heat method's that `symflow eval` uses), errors over √area.
 
 Usage (numpy and scipy, e.g. the peer venv of ../shared/bench):
@@ -37,7 +42,8 @@ def main():
     args = ap.parse_args()
     rng = np.random.default_rng(0)
     names = sorted(f[:-4] for f in os.listdir(f"{args.data}/meshes") if f.endswith(".off"))
-    cols = "mesh  gt_roundtrip  gt_distortion  our_distortion  our_error  oracle_k  oracle_zoomout"
+    cols = ("mesh  gt_roundtrip  gt_distortion  our_distortion  our_error  oracle_k  "
+            "oracle_zoomout  plane_mirror")
     print(cols)
     rows = []
     for name in names:
@@ -78,7 +84,12 @@ def main():
             U, _, Wt = np.linalg.svd(P.T @ (mass[:, None] * P[T]))
             T = tree.query(P @ (U @ Wt))[1]
         zoom = errors(G, T, a, b, scale).mean()
-        row = (rt, dist(B), dist(O), errors(G, ours, a, b, scale).mean(), oracle, zoom)
+        # A mirror in space through the plane fitted to the GT pairs.
+        n = np.linalg.eigh((V[a] - V[b]).T @ (V[a] - V[b]))[1][:, -1]
+        h = V @ n - (0.5 * (V[a] + V[b]) @ n).mean()
+        plane = cKDTree(V).query(V - 2 * h[:, None] * n[None, :])[1]
+        row = (rt, dist(B), dist(O), errors(G, ours, a, b, scale).mean(), oracle, zoom,
+               errors(G, plane, a, b, scale).mean())
         rows.append(row)
         print(name, " ".join(f"{x:.4f}" for x in row), flush=True)
     print("mean", " ".join(f"{x:.4f}" for x in np.mean(rows, axis=0)))
