@@ -101,6 +101,22 @@ pub struct SymmetryMap {
     pub notes: Vec<String>,
 }
 
+impl SymmetryMap {
+    /// A global symmetry from its dense map.
+    fn global(d: DenseMap, origin: Origin, pairs: Vec<[u32; 2]>, support: u32) -> Self {
+        Self {
+            kind: SymmetryKind::Global,
+            origin,
+            pairs,
+            support,
+            fmap: d.fmap,
+            k: d.k,
+            map: d.map.into_iter().map(|t| t as i32).collect(),
+            notes: d.notes,
+        }
+    }
+}
+
 /// Every symmetry of one mesh.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Symmetries {
@@ -153,16 +169,7 @@ pub fn symmetry_maps(
             let t0 = std::time::Instant::now();
             let out = if g.global {
                 let d = global_map(mesh, spec, emb, &mass, &g.pairs, &opts.zoomout);
-                SymmetryMap {
-                    kind: SymmetryKind::Global,
-                    origin: Origin::Vote,
-                    pairs: g.pairs.clone(),
-                    support: g.support,
-                    fmap: d.fmap,
-                    k: d.k,
-                    map: d.map.into_iter().map(|t| t as i32).collect(),
-                    notes: d.notes,
-                }
+                SymmetryMap::global(d, Origin::Vote, g.pairs.clone(), g.support)
             } else {
                 let p = partial_map(emb, &graph, &g.pairs, &cell, &opts.partial);
                 let k = opts.partial_k.clamp(1, spec.k);
@@ -239,13 +246,19 @@ const SEED_MAX_FIXED: f64 = 0.2;
 /// See [`SEED_MAX_FIXED`].
 const FIXED_RADIUS: f64 = 0.01;
 
+/// 200 evenly spaced vertices among those where every map of `maps` is defined.
+fn defined_probes(maps: &[&[i32]]) -> Vec<u32> {
+    let n = maps.first().map_or(0, |m| m.len());
+    let all: Vec<u32> = (0..n as u32)
+        .filter(|&v| maps.iter().all(|m| m[v as usize] >= 0))
+        .collect();
+    probes(&all, 200)
+}
+
 /// Fraction of 200 probe vertices that `map` sends within [`FIXED_RADIUS`] × diameter of
 /// themselves.
 fn near_fixed_fraction(emb: &Embedding, map: &[i32]) -> f64 {
-    let all: Vec<u32> = (0..map.len() as u32)
-        .filter(|&v| map[v as usize] >= 0)
-        .collect();
-    let pr = probes(&all, 200);
+    let pr = defined_probes(&[map]);
     let fixed = pr
         .iter()
         .filter(|&&v| emb.dist(v as usize, map[v as usize] as usize) < FIXED_RADIUS * emb.diameter)
@@ -256,10 +269,7 @@ fn near_fixed_fraction(emb: &Embedding, map: &[i32]) -> f64 {
 /// Fraction of 200 probe vertices whose images under `a` and `b` are within
 /// [`NEAR`] × diameter of each other.
 fn agreement(emb: &Embedding, a: &[i32], b: &[i32]) -> f64 {
-    let all: Vec<u32> = (0..a.len() as u32)
-        .filter(|&v| a[v as usize] >= 0 && b[v as usize] >= 0)
-        .collect();
-    let pr = probes(&all, 200);
+    let pr = defined_probes(&[a, b]);
     let near = pr
         .iter()
         .filter(|&&v| {
@@ -287,11 +297,19 @@ fn add_extrinsic(
         .into_iter()
         .take(opts.extrinsic_seeds.min(3))
         .collect();
-    let found: Vec<(MirrorSeed, DenseMap)> = seeds
+    // Each seed's map, with the note that says where it came from first.
+    let found: Vec<SymmetryMap> = seeds
         .into_par_iter()
         .map(|seed| {
             let d = global_map(mesh, spec, emb, mass, &seed.pairs, &opts.zoomout);
-            (seed, d)
+            let what = format!(
+                "extrinsic seed: the mirror through the plane of normal ({:.3}, {:.3}, {:.3}) \
+                 (residual {:.4} √area)",
+                seed.normal[0], seed.normal[1], seed.normal[2], seed.residual
+            );
+            let mut m = SymmetryMap::global(d, Origin::Extrinsic, seed.pairs, 0);
+            m.notes.insert(0, what);
+            m
         })
         .collect();
     // The reference distortion: voted global maps that are no near-identity.
@@ -302,24 +320,18 @@ fn add_extrinsic(
         })
         .map(|m| whole_distortion(emb, &m.map))
         .collect();
-    let as_i32 = |d: &DenseMap| d.map.iter().map(|&t| t as i32).collect::<Vec<i32>>();
     let seeded: Vec<f64> = found
         .iter()
-        .map(|f| whole_distortion(emb, &as_i32(&f.1)))
+        .map(|m| whole_distortion(emb, &m.map))
         .collect();
     let reference = voted
         .iter()
         .chain(if voted.is_empty() { &seeded[..] } else { &[] })
         .copied()
         .fold(f64::INFINITY, f64::min);
-    for ((seed, d), dist) in found.into_iter().zip(seeded) {
-        let map = as_i32(&d);
-        let what = format!(
-            "extrinsic seed: the mirror through the plane of normal ({:.3}, {:.3}, {:.3}) \
-             (residual {:.4} √area)",
-            seed.normal[0], seed.normal[1], seed.normal[2], seed.residual
-        );
-        let near_fixed = near_fixed_fraction(emb, &map);
+    for (m, dist) in found.into_iter().zip(seeded) {
+        let what = &m.notes[0];
+        let near_fixed = near_fixed_fraction(emb, &m.map);
         if near_fixed > SEED_MAX_FIXED {
             tracing::info!(
                 "{what}: {near_fixed:.2} of the probes stay in place (part identity), dropped"
@@ -332,28 +344,16 @@ fn add_extrinsic(
             );
             continue;
         }
-        let repeats = maps.iter().position(|m| {
-            m.kind == SymmetryKind::Global && agreement(emb, &m.map, &map) >= SAME_MAP
+        let repeats = maps.iter().position(|g| {
+            g.kind == SymmetryKind::Global && agreement(emb, &g.map, &m.map) >= SAME_MAP
         });
         if let Some(i) = repeats {
             tracing::info!("{what}: repeats global map {i}, dropped");
-            maps[i]
-                .notes
-                .push(format!("{what} gives this map again (dropped)"));
+            let note = format!("{what} gives this map again (dropped)");
+            maps[i].notes.push(note);
             continue;
         }
-        let mut notes = vec![what];
-        notes.extend(d.notes);
-        maps.push(SymmetryMap {
-            kind: SymmetryKind::Global,
-            origin: Origin::Extrinsic,
-            pairs: seed.pairs,
-            support: 0,
-            fmap: d.fmap,
-            k: d.k,
-            map,
-            notes,
-        });
+        maps.push(m);
     }
 }
 
@@ -378,10 +378,7 @@ fn defined_fraction(map: &[i32]) -> f64 {
 
 /// Biharmonic distortion of `map` on 200 evenly spaced vertices (unmapped ones skipped).
 fn whole_distortion(emb: &Embedding, map: &[i32]) -> f64 {
-    let all: Vec<u32> = (0..map.len() as u32)
-        .filter(|&v| map[v as usize] >= 0)
-        .collect();
-    let pr = probes(&all, 200);
+    let pr = defined_probes(&[map]);
     let images: Vec<u32> = pr.iter().map(|&v| map[v as usize] as u32).collect();
     distortion(emb, &pr, &images)
 }
