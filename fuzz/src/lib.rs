@@ -1,7 +1,7 @@
 //! Shared bodies of the fuzz targets (each target is one call), so that a crash found by
 //! `cargo fuzz` can be replayed as a plain test of the same function.
 
-use symflow::engine::plan::plan;
+use symflow::engine::plan::{plan, Override};
 use symflow::engine::spec::Source;
 use symflow::profile::Profile;
 use symflow::store::decode_checkpoint;
@@ -16,18 +16,29 @@ pub fn mesh(name: &str, data: &[u8]) {
     }
 }
 
-/// Parses and checks a pipeline file.
+/// Parses and checks a pipeline file and, after its first NUL byte, `--set` overrides, one
+/// per line (`node.param=value`, as given on the command line): an input without a NUL is a
+/// pipeline file alone.
 pub fn pipeline(data: &[u8]) {
-    if let Ok(text) = std::str::from_utf8(data) {
-        let _ = plan(
-            Source {
-                name: "fuzz.ron".into(),
-                text: text.to_string(),
-            },
-            &[],
-            1,
-        );
-    }
+    let (file, sets) = match data.iter().position(|&b| b == 0) {
+        Some(at) => (&data[..at], &data[at + 1..]),
+        None => (data, &[][..]),
+    };
+    let (Ok(text), Ok(sets)) = (std::str::from_utf8(file), std::str::from_utf8(sets)) else {
+        return;
+    };
+    let overrides: Vec<Override> = sets
+        .lines()
+        .filter_map(|line| Override::parse(line).ok())
+        .collect();
+    let _ = plan(
+        Source {
+            name: "fuzz.ron".into(),
+            text: text.to_string(),
+        },
+        &overrides,
+        1,
+    );
 }
 
 /// Parses a run profile.

@@ -1,6 +1,6 @@
 //! A bounded, deterministic mutation run over the bodies of the six cargo-fuzz targets
-//! (`fuzz/src/lib.rs`): the mesh readers with the load checks, the pipeline planner, the
-//! profile parser and checkpoint decoding, each fed 20,000 mutants (byte flips, insertions,
+//! (`fuzz/src/lib.rs`): the mesh readers with the load checks, the pipeline planner (with
+//! `--set` overrides), the profile parser and checkpoint decoding, each fed 20,000 mutants (byte flips, insertions,
 //! deletions, repeated and truncated spans) of seeds built here. It is no substitute for the
 //! coverage-guided runs of `fuzz/README.md`, but it runs in the test suite, so CI replays the
 //! targets on every change without installing cargo-fuzz. A panic fails the test with the
@@ -8,7 +8,7 @@
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use symflow::engine::plan::plan;
+use symflow::engine::plan::{plan, Override};
 use symflow::engine::spec::Source;
 use symflow::profile::Profile;
 use symflow::stages::mesh::{clean, parse_mesh_bytes, peek_counts, write_off, CleanOptions};
@@ -190,6 +190,42 @@ fn pipeline_and_profile_parsers_survive_mutants() {
             })
         },
     );
+    // `--set node.param=value` on the default pipeline: the override parser, the params
+    // splice (`split_struct`) and the kind's checks on the spliced params.
+    let default =
+        String::from_utf8(std::fs::read(dir.join("pipelines/symmetry.ron")).unwrap()).unwrap();
+    let sets: Vec<Vec<u8>> = [
+        "spec.k=50",
+        "wks.n_energies=10",
+        "vote.eps=0.1",
+        "vote.global_agreement=0.7",
+        "fmap.zoomout=(commute: 100)",
+        "fmap.extrinsic_seeds=3",
+        "sample.distance=Heat",
+        "mesh.max_vertices=Some(10)",
+        "characterize.cluster_gap=0.2",
+    ]
+    .iter()
+    .map(|s| s.as_bytes().to_vec())
+    .collect();
+    let plan_with = |d: &[u8]| {
+        let Some(o) = std::str::from_utf8(d)
+            .ok()
+            .and_then(|s| Override::parse(s).ok())
+        else {
+            return false;
+        };
+        let source = Source {
+            name: "symmetry.ron".into(),
+            text: default.clone(),
+        };
+        plan(source, &[o], 1).is_ok()
+    };
+    for s in &sets {
+        assert!(plan_with(s), "seed {} plans", String::from_utf8_lossy(s));
+    }
+    // The seeds are a dozen bytes, so most mutants break the node or param name: a lower bar.
+    run("set", &sets, &tokens, MUTANTS / 80, plan_with);
     run(
         "profile",
         &read_all("configs"),

@@ -143,6 +143,150 @@ fn with_full_params(text: &str) -> String {
     out
 }
 
+/// Each number, boolean and `None` of `defaults` (a kind's canonical params), one at a time,
+/// swapped for a value that a param check should refuse or that sits on a boundary (`None`
+/// for `Some` of one): one seed per (value, replacement), so that the fuzzer starts next to
+/// every branch of every `Stage::new` check instead of having to find each by mutation.
+fn one_bad_value(defaults: &str) -> Vec<String> {
+    const NUMBERS: [&str; 7] = ["0", "-1", "0.5", "1", "1e300", "NaN", "4294967297"];
+    let bytes = defaults.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < bytes.len() {
+        let starts_value = i > 0 && matches!(bytes[i - 1], b' ' | b'[' | b'(');
+        let c = bytes[i];
+        if starts_value && (c.is_ascii_digit() || (c == b'-' && i + 1 < bytes.len())) {
+            let end = (i + 1..bytes.len())
+                .find(|&j| !matches!(bytes[j], b'0'..=b'9' | b'.' | b'e' | b'E' | b'-' | b'+'))
+                .unwrap_or(bytes.len());
+            for n in NUMBERS.iter().filter(|n| **n != &defaults[i..end]) {
+                out.push(format!("{}{n}{}", &defaults[..i], &defaults[end..]));
+            }
+            i = end;
+        } else if starts_value && defaults[i..].starts_with("None") {
+            for n in NUMBERS {
+                out.push(format!("{}Some({n}){}", &defaults[..i], &defaults[i + 4..]));
+            }
+            i += 4;
+        } else if starts_value && defaults[i..].starts_with("true") {
+            out.push(format!("{}false{}", &defaults[..i], &defaults[i + 4..]));
+            i += 4;
+        } else if starts_value && defaults[i..].starts_with("false") {
+            out.push(format!("{}true{}", &defaults[..i], &defaults[i + 5..]));
+            i += 5;
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+/// The default pipeline followed by a NUL and `--set` overrides (the `pipeline` target's
+/// second part): per node, every top-level param set to its default, and each set alone to
+/// `-1`; then an unknown param, an unknown node and a value that is not RON.
+fn override_variants(pipeline: &str) -> Vec<String> {
+    let kinds = symflow::engine::registry::kinds();
+    let mut out = Vec::new();
+    for line in pipeline.lines() {
+        let field = |key: &str| {
+            line.split_once(&format!("{key}: \""))
+                .and_then(|(_, rest)| rest.split_once('"'))
+                .map(|(v, _)| v)
+        };
+        let (Some(id), Some(kind)) = (field("(id"), field("kind")) else {
+            continue;
+        };
+        let Some(info) = kinds.iter().find(|k| k.kind == kind) else {
+            continue;
+        };
+        let compact = info
+            .defaults
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" ");
+        let params = symflow::engine::plan::split_struct(&compact).unwrap_or_default();
+        let all: Vec<String> = params
+            .iter()
+            .map(|(k, v)| format!("{id}.{k}={v}"))
+            .collect();
+        out.push(format!("{pipeline}\0{}\n", all.join("\n")));
+        for (k, _) in &params {
+            out.push(format!("{pipeline}\0{id}.{k}=-1\n"));
+        }
+    }
+    for set in [
+        "fmap.nope=1",
+        "zz.k=1",
+        "spec.k=(",
+        "spec.k=100\nspec.k=50",
+        "=",
+        "a.=b",
+    ] {
+        out.push(format!("{pipeline}\0{set}\n"));
+    }
+    out
+}
+
+/// Run profiles that reach RON's corners from the start: every string escape and raw string
+/// in `cache_dir`, integer bases, separators and overflow, `Some` spelled out and implied,
+/// the struct name, nested comments, an unknown field.
+fn profile_variants() -> Vec<String> {
+    let fields = |cache: &str, number: &str| {
+        format!(
+            "(\n    jobs: {number},\n    workers: 0,\n    cache_dir: {cache},\n    max_file_bytes: 2147483648,\n    max_memory: None,\n)\n"
+        )
+    };
+    let mut out = Vec::new();
+    for cache in [
+        r#"Some("/tmp/a b/\"q\"/\\/\n\r\t\0")"#,
+        r#"Some("\u{41}\u{1F600}\x41\x7f\'")"#,
+        r#"Some("\u{110000}")"#,
+        r#"Some("\u{D800}")"#,
+        r#"Some("\x80")"#,
+        r#"Some("\q")"#,
+        r#"Some("line\
+    continued")"#,
+        r##"Some(r#"raw "quoted" \n"#)"##,
+        r###"Some(r##"raw "# inside"##)"###,
+        r#"Some(r"raw")"#,
+        r#"Some(b"bytes")"#,
+        r#"Some("é ü 日本")"#,
+        r#""implicit""#,
+        "Some(\"\")",
+    ] {
+        out.push(fields(cache, "2"));
+    }
+    for number in [
+        "0x10",
+        "0o17",
+        "0b101",
+        "1_000",
+        "+3",
+        "18446744073709551615",
+        "18446744073709551616",
+        "-1",
+        "2.0",
+        "1e3",
+        "'a'",
+    ] {
+        out.push(fields("None", number));
+    }
+    out.push(format!(
+        "#![enable(implicit_some)]\n{}",
+        fields(r#""/tmp/x""#, "1")
+    ));
+    out.push(format!(
+        "#![enable(unwrap_newtypes)]\n{}",
+        fields("None", "1")
+    ));
+    out.push(format!("Profile{}", fields("None", "1")));
+    out.push("/* a /* nested */ comment */ (jobs: 1) // tail".into());
+    out.push("(jobs: 1, workers: 1, unknown: 3)".into());
+    out.push("(max_memory: Some(8589934592), max_file_bytes: 0)".into());
+    out.push("()".into());
+    out
+}
+
 fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let corpus = root.join("corpus");
@@ -185,6 +329,34 @@ fn main() {
         put(
             &corpus.join("pipeline"),
             &format!("kind-{}.ron", info.kind),
+            text.as_bytes(),
+        );
+    }
+    for info in symflow::engine::registry::kinds() {
+        for (i, params) in one_bad_value(&info.defaults).iter().enumerate() {
+            let text = format!(
+                "Pipeline(version: 1, nodes: [(id: \"n\", kind: \"{}\", params: {params})])\n",
+                info.kind
+            );
+            put(
+                &corpus.join("pipeline"),
+                &format!("bad-{}-{i}.ron", info.kind),
+                text.as_bytes(),
+            );
+        }
+    }
+    let default = std::fs::read_to_string(root.join("../pipelines/symmetry.ron")).unwrap();
+    for (i, text) in override_variants(&default).iter().enumerate() {
+        put(
+            &corpus.join("pipeline"),
+            &format!("set-{i}.ron"),
+            text.as_bytes(),
+        );
+    }
+    for (i, text) in profile_variants().iter().enumerate() {
+        put(
+            &corpus.join("profile"),
+            &format!("corner-{i}.ron"),
             text.as_bytes(),
         );
     }
