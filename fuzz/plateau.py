@@ -1,0 +1,75 @@
+#!/usr/bin/env python3
+"""Whether a libFuzzer run reached a plateau, from its log.
+
+libFuzzer prints a line `#N NEW cov: C ...` each time an input adds coverage (`C` edges in
+all, after `N` executions). This script prints the steps of that curve from the replay of
+the kept corpus (`INITED`) on, the executions of the whole run, and the share of the run
+since the last gain. We call a run at a plateau when it gained no edge in the last half of
+its executions: the tail is flat for as long as the fuzzer took to get there.
+
+With `--chain`, the logs are successive runs resuming the same corpus, read as one run:
+executions add up, and a gain is a `cov` above every earlier run's.
+
+Usage (python3 only):
+    python3 fuzz/plateau.py LOG [LOG ...]
+    python3 fuzz/plateau.py --chain FIRST_LOG SECOND_LOG ...
+"""
+import re
+import sys
+
+STEP = re.compile(r'^#(\d+)\s+(?:NEW|INITED|REDUCE|pulse|DONE)\s+cov: (\d+)')
+RUNS = re.compile(r'^stat::number_of_executed_units:\s+(\d+)')
+
+
+def curve(path):
+    """(steps, executions): `steps` lists (execution, cov) where cov rose, from the line
+    `INITED` (the kept corpus replayed) on."""
+    steps, last_exec, total, inited = [], 0, None, False
+    with open(path, errors='replace') as f:
+        for line in f:
+            m = STEP.match(line)
+            if m:
+                n, cov = int(m.group(1)), int(m.group(2))
+                last_exec = max(last_exec, n)
+                if 'INITED' in line and not inited:
+                    steps, inited = [(n, cov)], True
+                elif not steps or cov > steps[-1][1]:
+                    steps.append((n, cov))
+            m = RUNS.match(line)
+            if m:
+                total = int(m.group(1))
+    return steps, total if total is not None else last_exec
+
+
+def report(name, steps, total):
+    if not steps:
+        print(f'{name}: no coverage lines')
+        return
+    first, last = steps[0], steps[-1]
+    flat = 1 - last[0] / total if total else 0.0
+    print(f'{name}: cov {first[1]} -> {last[1]} over {total:,} executions; '
+          f'last gain at #{last[0]:,}; flat for the last {100 * flat:.0f}% '
+          f'({"plateau" if flat >= 0.5 else "still gaining"})')
+    for n, cov in steps[1:]:
+        print(f'  #{n:>12,}  cov {cov}')
+
+
+def main(args):
+    if args[0] == '--chain':
+        steps, offset = [], 0
+        for path in args[1:]:
+            s, total = curve(path)
+            for n, cov in s:
+                if not steps or cov > steps[-1][1]:
+                    steps.append((offset + n, cov))
+            offset += total
+        report(' + '.join(args[1:]), steps, offset)
+    else:
+        for path in args:
+            report(path, *curve(path))
+
+
+if __name__ == '__main__':
+    if len(sys.argv) < 2 or sys.argv[1:] == ['--chain']:
+        sys.exit(__doc__)
+    main(sys.argv[1:])
