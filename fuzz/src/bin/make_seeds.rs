@@ -181,6 +181,45 @@ fn one_bad_value(defaults: &str) -> Vec<String> {
     out
 }
 
+/// Each field's value of `defaults` (top-level and nested), one at a time, replaced by a
+/// value of each other RON type: one seed per (field, type), so that the fuzzer starts in
+/// every error path of the params' derived deserializers (a string where a number is
+/// expected, a list where a struct is) instead of building each by mutation.
+fn one_wrong_type(defaults: &str) -> Vec<String> {
+    const VALUES: [&str; 13] = [
+        "\"s\"", "true", "[]", "[1, 2]", "()", "(x: 1)", "'c'", "Some(1)", "{}", "Ident", "1",
+        "-1.5", "None",
+    ];
+    let bytes = defaults.as_bytes();
+    let mut out = Vec::new();
+    for (at, _) in defaults.match_indices(": ") {
+        let key_start = defaults[..at]
+            .rfind(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .map_or(0, |i| i + 1);
+        if key_start == at {
+            continue;
+        }
+        let start = at + 2;
+        let mut depth = 0i32;
+        let mut end = start;
+        while end < bytes.len() {
+            match bytes[end] {
+                b'(' | b'[' | b'{' => depth += 1,
+                b')' | b']' | b'}' if depth == 0 => break,
+                b')' | b']' | b'}' => depth -= 1,
+                b',' | b'\n' if depth == 0 => break,
+                _ => {}
+            }
+            end += 1;
+        }
+        let old = defaults[start..end].trim();
+        for v in VALUES.iter().filter(|v| **v != old) {
+            out.push(format!("{}{v}{}", &defaults[..start], &defaults[end..]));
+        }
+    }
+    out
+}
+
 /// The default pipeline followed by a NUL and `--set` overrides (the `pipeline` target's
 /// second part): per node, every top-level param set to its default, and each set alone to
 /// `-1`; then an unknown param, an unknown node and a value that is not RON.
@@ -344,6 +383,31 @@ fn main() {
                 text.as_bytes(),
             );
         }
+        for (i, params) in one_wrong_type(&info.defaults).iter().enumerate() {
+            let text = format!(
+                "Pipeline(version: 1, nodes: [(id: \"n\", kind: \"{}\", params: {params})])\n",
+                info.kind
+            );
+            put(
+                &corpus.join("pipeline"),
+                &format!("type-{}-{i}.ron", info.kind),
+                text.as_bytes(),
+            );
+        }
+    }
+    // Every field a node can have, then each of the file's fields given a wrong type.
+    let every_field = "Pipeline(version: 1, nodes: [\n    (id: \"mesh\", kind: \"load\", workers: Some(1), error_strategy: Some(retry(2)), keep: Some(final)),\n    (id: \"ops\", kind: \"laplacian\", inputs: {\"mesh\": \"mesh.mesh\"}, params: (mass: Lumped), error_strategy: Some(keep_going), keep: Some(none)),\n])\n";
+    put(
+        &corpus.join("pipeline"),
+        "every-field.ron",
+        every_field.as_bytes(),
+    );
+    for (i, text) in one_wrong_type(every_field).iter().enumerate() {
+        put(
+            &corpus.join("pipeline"),
+            &format!("type-spec-{i}.ron"),
+            text.as_bytes(),
+        );
     }
     let default = std::fs::read_to_string(root.join("../pipelines/symmetry.ron")).unwrap();
     for (i, text) in override_variants(&default).iter().enumerate() {
