@@ -17,7 +17,7 @@ Usage (python3 only):
 import re
 import sys
 
-STEP = re.compile(r'^#(\d+)\s+(?:NEW|INITED|REDUCE|pulse|DONE)\s+cov: (\d+)')
+STEP = re.compile(r'^#(\d+)\s+(?:NEW|INITED|REDUCE|RELOAD|pulse|DONE)\s+cov: (\d+)')
 RUNS = re.compile(r'^stat::number_of_executed_units:\s+(\d+)')
 
 
