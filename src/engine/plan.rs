@@ -232,7 +232,9 @@ pub fn plan(
                     ),
                 ))
             }
-            Some(Err(e)) => return Err(params_error(&source, &n.id, &e, None)),
+            Some(Err(e)) => {
+                return Err(params_error(&source, &n.id, &e, None, n.params.as_deref()))
+            }
             Some(Ok(s)) => s,
         };
         let mine: Vec<&Override> = overrides.iter().filter(|o| o.node == n.id).collect();
@@ -256,7 +258,7 @@ pub fn plan(
                 .map_err(|e| err(&source, pos, format!("--set on `{}`: {}", n.id, e.code)))?;
             stage = match build_stage(&n.kind, Some(&raw)) {
                 Some(Ok(s)) => s,
-                Some(Err(e)) => return Err(params_error(&source, &n.id, &e, Some(&mine))),
+                Some(Err(e)) => return Err(params_error(&source, &n.id, &e, Some(&mine), None)),
                 None => unreachable!("kind checked above"),
             };
         }
@@ -439,17 +441,23 @@ pub fn plan(
     })
 }
 
+/// A params error at its place: inside the params block as written (`block`, the node's raw
+/// params) when RON gave a position there, else at `params`, else (after `--set`, whose
+/// spliced text is nowhere in the file) at the node.
 fn params_error(
     source: &Source,
     id: &str,
     e: &BuildError,
     overrides: Option<&[&Override]>,
+    block: Option<&ron::value::RawValue>,
 ) -> PlanError {
     let node_pos = source.node_pos(id);
     match e {
         BuildError::Deserialize(msg, at) => {
             let pos = match (overrides, at) {
-                (None, Some(_)) => source.pos_after_node(id, "params"),
+                (None, Some((line, col))) => block
+                    .and_then(|b| source.pos_in_block(id, b.get_ron(), *line, *col))
+                    .unwrap_or_else(|| source.pos_after_node(id, "params")),
                 _ => node_pos,
             };
             let via = if overrides.is_some() {

@@ -108,6 +108,34 @@ impl Source {
         Pos { line: 1, col: 1 }
     }
 
+    /// The position of (`line`, `col`), both 1-based, inside `block`, a params block of node
+    /// `id` as it stands in the file (a `RawValue` is a slice of the text it was read from):
+    /// that position in the file. `None` when `block` is not found after the node's id.
+    pub fn pos_in_block(&self, id: &str, block: &str, line: usize, col: usize) -> Option<Pos> {
+        let p = self.node_pos(id);
+        let line_start: usize = self
+            .text
+            .split_inclusive('\n')
+            .take(p.line - 1)
+            .map(str::len)
+            .sum();
+        let rest = self.text.get(line_start..)?;
+        let start = line_start + rest.char_indices().nth(p.col - 1).map_or(0, |(i, _)| i);
+        let at = start + self.text.get(start..)?.find(block)?;
+        let first = self.pos_of(at);
+        Some(if line <= 1 {
+            Pos {
+                line: first.line,
+                col: first.col + col.saturating_sub(1),
+            }
+        } else {
+            Pos {
+                line: first.line + line - 1,
+                col,
+            }
+        })
+    }
+
     /// Where `needle` first occurs after node `id`'s declaration.
     pub fn pos_after_node(&self, id: &str, needle: &str) -> Pos {
         let p = self.node_pos(id);

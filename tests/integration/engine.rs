@@ -392,8 +392,14 @@ fn every_plan_error_names_file_line_column_and_what_to_do() {
         (
             "(k: 12)",
             "(kk: 12)",
-            "bad.ron:6:76: params of node `spec`: Unexpected field named `kk` in `EigsOptions`, expected one of `k`, \
+            "bad.ron:6:85: params of node `spec`: Unexpected field named `kk` in `EigsOptions`, expected one of `k`, \
              `shift`, `tol`, `block_size`, `subspace`, `max_restarts`, `solver`, `seed`, or `orthogonalization` instead",
+        ),
+        // A params block over several lines: the place inside it (after `tol:` on its 3rd line).
+        (
+            "(k: 12)",
+            "(\n        k: 12,\n        tol: \"x\",\n    )",
+            "bad.ron:8:13: params of node `spec`: Expected float",
         ),
         ("(k: 12)", "(k: 0)", "bad.ron:6:76: node `spec`: params.k must be at least 1"),
         ("{\"operators\": \"ops.operators\"}", "{\"ops\": \"ops.operators\"}", "bad.ron:6:45: node `spec` (eigs) has no input port `ops` (its inputs: operators)"),

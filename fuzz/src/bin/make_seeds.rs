@@ -182,13 +182,14 @@ fn one_bad_value(defaults: &str) -> Vec<String> {
 }
 
 /// Each field's value of `defaults` (top-level and nested), one at a time, replaced by a
-/// value of each other RON type: one seed per (field, type), so that the fuzzer starts in
-/// every error path of the params' derived deserializers (a string where a number is
-/// expected, a list where a struct is) instead of building each by mutation.
+/// value of each other RON type, and once written twice: one seed per (field, type) and per
+/// field, so that the fuzzer starts in every error path of the params' derived deserializers
+/// (a string where a number is expected, a list where a struct is, a duplicate field)
+/// instead of building each by mutation.
 fn one_wrong_type(defaults: &str) -> Vec<String> {
-    const VALUES: [&str; 13] = [
-        "\"s\"", "true", "[]", "[1, 2]", "()", "(x: 1)", "'c'", "Some(1)", "{}", "Ident", "1",
-        "-1.5", "None",
+    const VALUES: [&str; 16] = [
+        "\"s\"", "true", "[]", "[1, 2]", "[\"s\"]", "[-1]", "[1.5]", "()", "(x: 1)", "'c'",
+        "Some(1)", "{}", "Ident", "1", "-1.5", "None",
     ];
     let bytes = defaults.as_bytes();
     let mut out = Vec::new();
@@ -216,6 +217,13 @@ fn one_wrong_type(defaults: &str) -> Vec<String> {
         for v in VALUES.iter().filter(|v| **v != old) {
             out.push(format!("{}{v}{}", &defaults[..start], &defaults[end..]));
         }
+        // The field twice (serde's duplicate-field error, one branch per field).
+        out.push(format!(
+            "{}{}, {}",
+            &defaults[..key_start],
+            &defaults[key_start..end],
+            &defaults[key_start..]
+        ));
     }
     out
 }
