@@ -15,6 +15,7 @@ Usage (python3 only):
     python3 fuzz/plateau.py --chain FIRST_LOG SECOND_LOG ...
 """
 import re
+import signal
 import sys
 
 STEP = re.compile(r'^#(\d+)\s+(?:NEW|INITED|REDUCE|RELOAD|pulse|DONE)\s+cov: (\d+)')
@@ -70,6 +71,7 @@ def main(args):
 
 
 if __name__ == '__main__':
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # `| head` ends quietly
     if len(sys.argv) < 2 or sys.argv[1:] == ['--chain']:
         sys.exit(__doc__)
     main(sys.argv[1:])
