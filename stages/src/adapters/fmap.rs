@@ -31,14 +31,63 @@ impl Stage for FmapStage {
                 "needs a non-empty k_init list with 1 ≤ k_init ≤ k_final, and step ≥ 1",
             ));
         }
-        if opts.partial.growth <= 1.0 || opts.partial.r0 <= 0.0 {
+        for (field, x) in [
+            ("zoomout.switch_margin", z.switch_margin),
+            ("zoomout.mu", z.mu),
+            ("zoomout.prefer_reflection", z.prefer_reflection),
+            ("zoomout.commute", z.commute),
+            ("partial_mu", opts.partial_mu),
+            ("promote_ratio", opts.promote_ratio),
+        ] {
+            if !(x >= 0.0 && x.is_finite()) {
+                return Err(ParamsError::invalid(
+                    field,
+                    format!("must be finite and ≥ 0, got {x}"),
+                ));
+            }
+        }
+        let p = &opts.partial;
+        for (field, x, low) in [
+            ("partial.growth", p.growth, 1.0),
+            ("partial.r0", p.r0, 0.0),
+            ("partial.max_distortion", p.max_distortion, 0.0),
+        ] {
+            if !(x > low && x.is_finite()) {
+                return Err(ParamsError::invalid(
+                    field,
+                    format!("must be finite and > {low}, got {x}"),
+                ));
+            }
+        }
+        if !(0.0..=1.0).contains(&opts.promote_coverage) {
             return Err(ParamsError::invalid(
-                "partial",
-                "needs growth > 1 and r0 > 0",
+                "promote_coverage",
+                "must be in [0, 1]",
+            ));
+        }
+        if z.samples == 0 {
+            return Err(ParamsError::invalid(
+                "zoomout.samples",
+                "must be at least 1",
+            ));
+        }
+        if p.probe < 2 {
+            return Err(ParamsError::invalid(
+                "partial.probe",
+                "must be at least 2 (distortion is measured on pairs)",
             ));
         }
         if opts.partial_k == 0 {
             return Err(ParamsError::invalid("partial_k", "must be at least 1"));
+        }
+        if opts.extrinsic_seeds > 3 {
+            return Err(ParamsError::invalid(
+                "extrinsic_seeds",
+                format!(
+                    "must be 0 to 3 (a shape has three principal planes), got {}",
+                    opts.extrinsic_seeds
+                ),
+            ));
         }
         Ok(Self { opts })
     }
@@ -59,5 +108,46 @@ impl Stage for FmapStage {
         cx.check_cancelled()?;
         let s = symmetry_maps(&mesh.mesh, spec, emb, votes, &self.opts);
         Ok(vec![Artifact::Symmetries(s)])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::FmapStage;
+    use crate::fmap::FmapOptions;
+    use crate::stage::Stage;
+
+    /// A param's name and how to spoil it.
+    type Spoil = (&'static str, fn(&mut FmapOptions));
+
+    #[test]
+    fn every_bad_value_is_refused_and_the_defaults_pass() {
+        assert!(FmapStage::new(FmapOptions::default()).is_ok());
+        let bad: [Spoil; 12] = [
+            ("zoomout.mu", |o| o.zoomout.mu = f64::NAN),
+            ("zoomout.commute", |o| o.zoomout.commute = -1.0),
+            ("zoomout.switch_margin", |o| {
+                o.zoomout.switch_margin = f64::INFINITY
+            }),
+            ("zoomout.samples", |o| o.zoomout.samples = 0),
+            ("zoomout", |o| o.zoomout.k_init = vec![]),
+            ("partial.growth", |o| o.partial.growth = f64::NAN),
+            ("partial.r0", |o| o.partial.r0 = 0.0),
+            ("partial.max_distortion", |o| {
+                o.partial.max_distortion = -0.1
+            }),
+            ("partial.probe", |o| o.partial.probe = 1),
+            ("promote_coverage", |o| o.promote_coverage = 1.5),
+            ("promote_ratio", |o| o.promote_ratio = f64::NAN),
+            ("extrinsic_seeds", |o| o.extrinsic_seeds = 4),
+        ];
+        for (field, spoil) in bad {
+            let mut o = FmapOptions::default();
+            spoil(&mut o);
+            match FmapStage::new(o) {
+                Err(e) => assert_eq!(e.field, field),
+                Ok(_) => panic!("{field}: a bad value was accepted"),
+            }
+        }
     }
 }

@@ -295,7 +295,7 @@ fn add_extrinsic(
     use rayon::prelude::*;
     let seeds: Vec<MirrorSeed> = mirror_seeds(mesh, mass, samples)
         .into_iter()
-        .take(opts.extrinsic_seeds.min(3))
+        .take(opts.extrinsic_seeds)
         .collect();
     // Each seed's map, with the note that says where it came from first.
     let found: Vec<SymmetryMap> = seeds
