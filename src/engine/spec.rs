@@ -93,35 +93,33 @@ impl Source {
         Pos { line, col }
     }
 
-    /// Where node `id` is declared (its `id: "…"` string), or the file start.
-    pub fn node_pos(&self, id: &str) -> Pos {
+    /// The byte offset of node `id`'s declaration (its `id: "…"` string).
+    fn node_offset(&self, id: &str) -> Option<usize> {
         let needle = format!("\"{id}\"");
         let mut from = 0;
         while let Some(i) = self.text[from..].find(&needle) {
             let at = from + i;
             let head = self.text[..at].trim_end();
             if head.ends_with(':') && head[..head.len() - 1].trim_end().ends_with("id") {
-                return self.pos_of(at);
+                return Some(at);
             }
             from = at + needle.len();
         }
-        Pos { line: 1, col: 1 }
+        None
+    }
+
+    /// Where node `id` is declared (its `id: "…"` string), or the file start.
+    pub fn node_pos(&self, id: &str) -> Pos {
+        self.node_offset(id)
+            .map_or(Pos { line: 1, col: 1 }, |at| self.pos_of(at))
     }
 
     /// The position of (`line`, `col`), both 1-based, inside `block`, a params block of node
     /// `id` as it stands in the file (a `RawValue` is a slice of the text it was read from):
     /// that position in the file. `None` when `block` is not found after the node's id.
     pub fn pos_in_block(&self, id: &str, block: &str, line: usize, col: usize) -> Option<Pos> {
-        let p = self.node_pos(id);
-        let line_start: usize = self
-            .text
-            .split_inclusive('\n')
-            .take(p.line - 1)
-            .map(str::len)
-            .sum();
-        let rest = self.text.get(line_start..)?;
-        let start = line_start + rest.char_indices().nth(p.col - 1).map_or(0, |(i, _)| i);
-        let at = start + self.text.get(start..)?.find(block)?;
+        let start = self.node_offset(id).unwrap_or(0);
+        let at = start + self.text[start..].find(block)?;
         let first = self.pos_of(at);
         Some(if line <= 1 {
             Pos {
@@ -138,16 +136,12 @@ impl Source {
 
     /// Where `needle` first occurs after node `id`'s declaration.
     pub fn pos_after_node(&self, id: &str, needle: &str) -> Pos {
-        let p = self.node_pos(id);
-        let start: usize = self
-            .text
-            .split_inclusive('\n')
-            .take(p.line - 1)
-            .map(str::len)
-            .sum();
+        let start = self
+            .node_offset(id)
+            .map_or(0, |at| self.text[..at].rfind('\n').map_or(0, |i| i + 1));
         match self.text[start..].find(needle) {
             Some(i) => self.pos_of(start + i),
-            None => p,
+            None => self.node_pos(id),
         }
     }
 }

@@ -334,6 +334,11 @@ fn profile_variants() -> Vec<String> {
     out
 }
 
+/// A pipeline of one node `n` of `kind` with `params`.
+fn one_node(kind: &str, params: &str) -> String {
+    format!("Pipeline(version: 1, nodes: [(id: \"n\", kind: \"{kind}\", params: {params})])\n")
+}
+
 fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let corpus = root.join("corpus");
@@ -369,38 +374,24 @@ fn main() {
     // One node of each kind alone with its full default params: short inputs in which most
     // bytes are params, so mutations reach each kind's param checks (`Stage::new`) often.
     for info in symflow::engine::registry::kinds() {
-        let text = format!(
-            "Pipeline(version: 1, nodes: [(id: \"n\", kind: \"{}\", params: {})])\n",
-            info.kind, info.defaults
-        );
         put(
             &corpus.join("pipeline"),
             &format!("kind-{}.ron", info.kind),
-            text.as_bytes(),
+            one_node(info.kind, &info.defaults).as_bytes(),
         );
     }
     for info in symflow::engine::registry::kinds() {
-        for (i, params) in one_bad_value(&info.defaults).iter().enumerate() {
-            let text = format!(
-                "Pipeline(version: 1, nodes: [(id: \"n\", kind: \"{}\", params: {params})])\n",
-                info.kind
-            );
-            put(
-                &corpus.join("pipeline"),
-                &format!("bad-{}-{i}.ron", info.kind),
-                text.as_bytes(),
-            );
-        }
-        for (i, params) in one_wrong_type(&info.defaults).iter().enumerate() {
-            let text = format!(
-                "Pipeline(version: 1, nodes: [(id: \"n\", kind: \"{}\", params: {params})])\n",
-                info.kind
-            );
-            put(
-                &corpus.join("pipeline"),
-                &format!("type-{}-{i}.ron", info.kind),
-                text.as_bytes(),
-            );
+        for (prefix, vary) in [
+            ("bad", one_bad_value as fn(&str) -> Vec<String>),
+            ("type", one_wrong_type),
+        ] {
+            for (i, params) in vary(&info.defaults).iter().enumerate() {
+                put(
+                    &corpus.join("pipeline"),
+                    &format!("{prefix}-{}-{i}.ron", info.kind),
+                    one_node(info.kind, params).as_bytes(),
+                );
+            }
         }
     }
     // Every field a node can have, then each of the file's fields given a wrong type.
