@@ -1,5 +1,6 @@
 //! `bdm`: the biharmonic embedding of a spectrum.
 
+use super::checks::tolerance;
 use crate::bdm::{biharmonic_embedding, BdmOptions};
 use crate::input;
 use crate::stage::{Artifact, ArtifactKind, ParamsError, Port, Stage, StageCtx, StageError};
@@ -19,15 +20,13 @@ impl Stage for BdmStage {
     type Params = BdmOptions;
 
     fn new(opts: BdmOptions) -> Result<Self, ParamsError> {
-        if opts.k == Some(0) {
+        if matches!(opts.k, Some(k) if k < 2) {
             return Err(ParamsError::invalid(
                 "k",
                 "must be at least 2 (or absent: all)",
             ));
         }
-        if !(opts.zero_tol >= 0.0 && opts.zero_tol < 1.0) {
-            return Err(ParamsError::invalid("zero_tol", "must be in [0, 1)"));
-        }
+        tolerance("zero_tol", opts.zero_tol)?;
         Ok(Self { opts })
     }
 
@@ -36,5 +35,21 @@ impl Stage for BdmStage {
         let e = biharmonic_embedding(spec, &self.opts)
             .map_err(|e| StageError::Numerics(e.to_string()))?;
         Ok(vec![Artifact::Embedding(e)])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::checks::{assert_each_spoil_is_refused, Spoil};
+    use super::BdmStage;
+    use crate::bdm::BdmOptions;
+
+    #[test]
+    fn every_bad_value_is_refused_and_the_defaults_pass() {
+        let bad: [Spoil<BdmOptions>; 2] = [
+            ("k", |o| o.k = Some(1)),
+            ("zero_tol", |o| o.zero_tol = f64::NAN),
+        ];
+        assert_each_spoil_is_refused::<BdmStage>(&bad);
     }
 }

@@ -1,6 +1,7 @@
 //! `characterize`: off-diagonality scores, the symmetry space and its clusters, distortion and
 //! coverage of each symmetry.
 
+use super::checks::{non_negative, share};
 use crate::characterize::{characterize, CharacterizeOptions};
 use crate::input;
 use crate::stage::{Artifact, ArtifactKind, ParamsError, Port, Stage, StageCtx, StageError};
@@ -24,6 +25,7 @@ impl Stage for CharacterizeStage {
     type Params = CharacterizeOptions;
 
     fn new(opts: CharacterizeOptions) -> Result<Self, ParamsError> {
+        // An infinite gap is meaningful: every symmetry in one cluster.
         if !(opts.cluster_gap >= 0.0) {
             return Err(ParamsError::invalid("cluster_gap", "must be ≥ 0"));
         }
@@ -33,12 +35,8 @@ impl Stage for CharacterizeStage {
                 "must be at least 2",
             ));
         }
-        if !(opts.fixed_radius >= 0.0) || !(0.0..=1.0).contains(&opts.max_fixed) {
-            return Err(ParamsError::invalid(
-                "fixed_radius",
-                "fixed_radius must be ≥ 0 and max_fixed in [0, 1]",
-            ));
-        }
+        non_negative("fixed_radius", opts.fixed_radius)?;
+        share("max_fixed", opts.max_fixed)?;
         Ok(Self { opts })
     }
 
@@ -49,5 +47,23 @@ impl Stage for CharacterizeStage {
         let mut r = characterize(&mesh.mesh, emb, syms, &self.opts);
         r.set_source_numbering(mesh.report.source_vertices, &mesh.report.kept_vertices);
         Ok(vec![Artifact::Report(r)])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::checks::{assert_each_spoil_is_refused, Spoil};
+    use super::CharacterizeStage;
+    use crate::characterize::CharacterizeOptions;
+
+    #[test]
+    fn every_bad_value_is_refused_and_the_defaults_pass() {
+        let bad: [Spoil<CharacterizeOptions>; 4] = [
+            ("cluster_gap", |o| o.cluster_gap = -1.0),
+            ("distortion_probes", |o| o.distortion_probes = 1),
+            ("fixed_radius", |o| o.fixed_radius = f64::INFINITY),
+            ("max_fixed", |o| o.max_fixed = f64::NAN),
+        ];
+        assert_each_spoil_is_refused::<CharacterizeStage>(&bad);
     }
 }

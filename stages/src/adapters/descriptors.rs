@@ -1,5 +1,6 @@
 //! `wks` and its swappable alternative `hks`: per-vertex signatures with the same ports.
 
+use super::checks::{above, tolerance};
 use crate::descriptors::{hks, wks, HksOptions, WksOptions};
 use crate::input;
 use crate::stage::{Artifact, ArtifactKind, ParamsError, Port, Stage, StageCtx, StageError};
@@ -24,9 +25,8 @@ impl Stage for WksStage {
         if opts.n_energies == 0 {
             return Err(ParamsError::invalid("n_energies", "must be at least 1"));
         }
-        if !(opts.variance > 0.0 && opts.variance.is_finite()) {
-            return Err(ParamsError::invalid("variance", "must be > 0"));
-        }
+        above("variance", opts.variance, 0.0)?;
+        tolerance("zero_tol", opts.zero_tol)?;
         Ok(Self { opts })
     }
 
@@ -55,6 +55,7 @@ impl Stage for HksStage {
         if opts.n_times == 0 {
             return Err(ParamsError::invalid("n_times", "must be at least 1"));
         }
+        tolerance("zero_tol", opts.zero_tol)?;
         Ok(Self { opts })
     }
 
@@ -62,5 +63,28 @@ impl Stage for HksStage {
         let spec = input!(inputs, 0, Spectrum, "spectrum");
         let d = hks(spec, &self.opts).map_err(|e| StageError::Numerics(e.to_string()))?;
         Ok(vec![Artifact::Descriptor(d)])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::checks::{assert_each_spoil_is_refused, Spoil};
+    use super::{HksStage, WksStage};
+    use crate::descriptors::{HksOptions, WksOptions};
+
+    #[test]
+    fn every_bad_value_is_refused_and_the_defaults_pass() {
+        let wks: [Spoil<WksOptions>; 4] = [
+            ("n_energies", |o| o.n_energies = 0),
+            ("variance", |o| o.variance = f64::INFINITY),
+            ("zero_tol", |o| o.zero_tol = f64::NAN),
+            ("zero_tol", |o| o.zero_tol = -1e-9),
+        ];
+        assert_each_spoil_is_refused::<WksStage>(&wks);
+        let hks: [Spoil<HksOptions>; 2] = [
+            ("n_times", |o| o.n_times = 0),
+            ("zero_tol", |o| o.zero_tol = 1.0),
+        ];
+        assert_each_spoil_is_refused::<HksStage>(&hks);
     }
 }

@@ -1,5 +1,6 @@
 //! `eigs` (shift-invert Krylov–Schur) and `eigs_dense`: the smallest eigenpairs.
 
+use super::checks::above;
 use crate::eigs::{eigs, EigsOptions, SolverKind};
 use crate::input;
 use crate::stage::{Artifact, ArtifactKind, ParamsError, Port, Stage, StageCtx, StageError};
@@ -11,11 +12,19 @@ fn check(opts: &EigsOptions) -> Result<(), ParamsError> {
     if !(opts.shift < 0.0 && opts.shift.is_finite()) {
         return Err(ParamsError::invalid("shift", "must be negative and finite"));
     }
-    if !(opts.tol > 0.0) {
-        return Err(ParamsError::invalid("tol", "must be > 0"));
-    }
+    above("tol", opts.tol, 0.0)?;
     if opts.block_size == 0 {
         return Err(ParamsError::invalid("block_size", "must be at least 1"));
+    }
+    if opts.subspace != 0 && opts.subspace < opts.k + opts.block_size {
+        return Err(ParamsError::invalid(
+            "subspace",
+            format!(
+                "must be 0 (chosen from k) or at least k + block_size = {}, got {}",
+                opts.k + opts.block_size,
+                opts.subspace
+            ),
+        ));
     }
     Ok(())
 }
@@ -80,5 +89,24 @@ impl Stage for EigsDenseStage {
 
     fn run(&self, inputs: &[&Artifact], cx: &StageCtx<'_>) -> Result<Vec<Artifact>, StageError> {
         run_eigs(&self.opts, inputs, cx)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::checks::{assert_each_spoil_is_refused, Spoil};
+    use super::EigsStage;
+    use crate::eigs::EigsOptions;
+
+    #[test]
+    fn every_bad_value_is_refused_and_the_defaults_pass() {
+        let bad: [Spoil<EigsOptions>; 5] = [
+            ("k", |o| o.k = 0),
+            ("shift", |o| o.shift = 0.0),
+            ("tol", |o| o.tol = f64::INFINITY),
+            ("block_size", |o| o.block_size = 0),
+            ("subspace", |o| o.subspace = o.k + o.block_size - 1),
+        ];
+        assert_each_spoil_is_refused::<EigsStage>(&bad);
     }
 }

@@ -1,5 +1,6 @@
 //! `fmap`: one functional map and dense vertex map per voted symmetry.
 
+use super::checks::{above, non_negative, share};
 use crate::fmap::{symmetry_maps, FmapOptions};
 use crate::input;
 use crate::stage::{Artifact, ArtifactKind, ParamsError, Port, Stage, StageCtx, StageError};
@@ -39,32 +40,13 @@ impl Stage for FmapStage {
             ("partial_mu", opts.partial_mu),
             ("promote_ratio", opts.promote_ratio),
         ] {
-            if !(x >= 0.0 && x.is_finite()) {
-                return Err(ParamsError::invalid(
-                    field,
-                    format!("must be finite and ≥ 0, got {x}"),
-                ));
-            }
+            non_negative(field, x)?;
         }
         let p = &opts.partial;
-        for (field, x, low) in [
-            ("partial.growth", p.growth, 1.0),
-            ("partial.r0", p.r0, 0.0),
-            ("partial.max_distortion", p.max_distortion, 0.0),
-        ] {
-            if !(x > low && x.is_finite()) {
-                return Err(ParamsError::invalid(
-                    field,
-                    format!("must be finite and > {low}, got {x}"),
-                ));
-            }
-        }
-        if !(0.0..=1.0).contains(&opts.promote_coverage) {
-            return Err(ParamsError::invalid(
-                "promote_coverage",
-                "must be in [0, 1]",
-            ));
-        }
+        above("partial.growth", p.growth, 1.0)?;
+        above("partial.r0", p.r0, 0.0)?;
+        above("partial.max_distortion", p.max_distortion, 0.0)?;
+        share("promote_coverage", opts.promote_coverage)?;
         if z.samples == 0 {
             return Err(ParamsError::invalid(
                 "zoomout.samples",
@@ -113,17 +95,13 @@ impl Stage for FmapStage {
 
 #[cfg(test)]
 mod tests {
+    use super::super::checks::{assert_each_spoil_is_refused, Spoil};
     use super::FmapStage;
     use crate::fmap::FmapOptions;
-    use crate::stage::Stage;
-
-    /// A param's name and how to spoil it.
-    type Spoil = (&'static str, fn(&mut FmapOptions));
 
     #[test]
     fn every_bad_value_is_refused_and_the_defaults_pass() {
-        assert!(FmapStage::new(FmapOptions::default()).is_ok());
-        let bad: [Spoil; 12] = [
+        let bad: [Spoil<FmapOptions>; 12] = [
             ("zoomout.mu", |o| o.zoomout.mu = f64::NAN),
             ("zoomout.commute", |o| o.zoomout.commute = -1.0),
             ("zoomout.switch_margin", |o| {
@@ -141,13 +119,6 @@ mod tests {
             ("promote_ratio", |o| o.promote_ratio = f64::NAN),
             ("extrinsic_seeds", |o| o.extrinsic_seeds = 4),
         ];
-        for (field, spoil) in bad {
-            let mut o = FmapOptions::default();
-            spoil(&mut o);
-            match FmapStage::new(o) {
-                Err(e) => assert_eq!(e.field, field),
-                Ok(_) => panic!("{field}: a bad value was accepted"),
-            }
-        }
+        assert_each_spoil_is_refused::<FmapStage>(&bad);
     }
 }

@@ -2,6 +2,7 @@
 
 mod bdm;
 mod characterize;
+mod checks;
 mod descriptors;
 mod eigs;
 mod fmap;

@@ -1,5 +1,6 @@
 //! `vote`: correspondence-space voting over the samples.
 
+use super::checks::{above, fraction, share, tolerance};
 use crate::input;
 use crate::stage::{Artifact, ArtifactKind, ParamsError, Port, Stage, StageCtx, StageError};
 use crate::vote::{vote, VoteOptions};
@@ -7,17 +8,6 @@ use crate::vote::{vote, VoteOptions};
 /// The `vote` stage.
 pub struct VoteStage {
     opts: VoteOptions,
-}
-
-fn fraction(field: &'static str, x: f64) -> Result<(), ParamsError> {
-    if x > 0.0 && x <= 1.0 {
-        Ok(())
-    } else {
-        Err(ParamsError::invalid(
-            field,
-            format!("must be in (0, 1], got {x}"),
-        ))
-    }
 }
 
 impl Stage for VoteStage {
@@ -38,9 +28,7 @@ impl Stage for VoteStage {
         fraction("min_support", opts.min_support)?;
         fraction("consistency", opts.consistency)?;
         fraction("link_radius", opts.link_radius)?;
-        if !(opts.min_separation >= 0.0 && opts.min_separation < 1.0) {
-            return Err(ParamsError::invalid("min_separation", "must be in [0, 1)"));
-        }
+        tolerance("min_separation", opts.min_separation)?;
         if opts.per_sample == 0 || opts.max_symmetries == 0 || opts.min_pairs < 2 {
             return Err(ParamsError::invalid(
                 "per_sample",
@@ -49,15 +37,14 @@ impl Stage for VoteStage {
         }
         fraction("extremity_radius", opts.extremity_radius)?;
         fraction("global_agreement", opts.global_agreement)?;
-        if !(opts.partial_descriptor_factor > 0.0) || !(opts.reach > 0.0) {
-            return Err(ParamsError::invalid(
-                "partial_descriptor_factor",
-                "partial_descriptor_factor and reach must be > 0",
-            ));
-        }
-        if !(opts.descriptor_threshold > 0.0) {
-            return Err(ParamsError::invalid("descriptor_threshold", "must be > 0"));
-        }
+        above(
+            "partial_descriptor_factor",
+            opts.partial_descriptor_factor,
+            0.0,
+        )?;
+        above("reach", opts.reach, 0.0)?;
+        above("descriptor_threshold", opts.descriptor_threshold, 0.0)?;
+        share("merge_global", opts.merge_global)?;
         Ok(Self { opts })
     }
 
@@ -75,5 +62,31 @@ impl Stage for VoteStage {
             );
         }
         Ok(vec![Artifact::Votes(v)])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::checks::{assert_each_spoil_is_refused, Spoil};
+    use super::VoteStage;
+    use crate::vote::VoteOptions;
+
+    #[test]
+    fn every_bad_value_is_refused_and_the_defaults_pass() {
+        let bad: [Spoil<VoteOptions>; 8] = [
+            ("eps", |o| o.eps = 0.0),
+            ("min_support", |o| o.min_support = f64::NAN),
+            ("min_separation", |o| o.min_separation = 1.0),
+            ("per_sample", |o| o.min_pairs = 1),
+            ("partial_descriptor_factor", |o| {
+                o.partial_descriptor_factor = f64::INFINITY
+            }),
+            ("reach", |o| o.reach = f64::NAN),
+            ("descriptor_threshold", |o| {
+                o.descriptor_threshold = f64::INFINITY
+            }),
+            ("merge_global", |o| o.merge_global = -0.1),
+        ];
+        assert_each_spoil_is_refused::<VoteStage>(&bad);
     }
 }

@@ -1,0 +1,112 @@
+//! Plan-time checks of numeric params, shared by the adapters.
+//!
+//! Each is written so that NaN fails it (`!(x > 0.0)` rather than `x <= 0.0`), and each names
+//! the field and the value in its error: `params.eps must be in (0, 1], got NaN`.
+
+use crate::stage::ParamsError;
+
+/// `x ∈ (0, 1]`.
+pub(super) fn fraction(field: &'static str, x: f64) -> Result<(), ParamsError> {
+    if x > 0.0 && x <= 1.0 {
+        Ok(())
+    } else {
+        Err(ParamsError::invalid(
+            field,
+            format!("must be in (0, 1], got {x}"),
+        ))
+    }
+}
+
+/// `x ∈ [0, 1]`.
+pub(super) fn share(field: &'static str, x: f64) -> Result<(), ParamsError> {
+    if (0.0..=1.0).contains(&x) {
+        Ok(())
+    } else {
+        Err(ParamsError::invalid(
+            field,
+            format!("must be in [0, 1], got {x}"),
+        ))
+    }
+}
+
+/// `x ∈ [0, 1)`: a relative tolerance (the zero-mode threshold `λ ≤ tol · λ_max`) or a fraction
+/// of a whole that must stay below it.
+pub(super) fn tolerance(field: &'static str, x: f64) -> Result<(), ParamsError> {
+    if (0.0..1.0).contains(&x) {
+        Ok(())
+    } else {
+        Err(ParamsError::invalid(
+            field,
+            format!("must be in [0, 1), got {x}"),
+        ))
+    }
+}
+
+/// `x` finite and `≥ 0`.
+pub(super) fn non_negative(field: &'static str, x: f64) -> Result<(), ParamsError> {
+    if x >= 0.0 && x.is_finite() {
+        Ok(())
+    } else {
+        Err(ParamsError::invalid(
+            field,
+            format!("must be finite and ≥ 0, got {x}"),
+        ))
+    }
+}
+
+/// `x` finite and `> low`.
+pub(super) fn above(field: &'static str, x: f64, low: f64) -> Result<(), ParamsError> {
+    if x > low && x.is_finite() {
+        Ok(())
+    } else {
+        Err(ParamsError::invalid(
+            field,
+            format!("must be finite and > {low}, got {x}"),
+        ))
+    }
+}
+
+/// A param's name and how to spoil it, for [`assert_each_spoil_is_refused`].
+#[cfg(test)]
+pub(super) type Spoil<P> = (&'static str, fn(&mut P));
+
+/// Asserts that `S` accepts its default params and refuses each spoiled copy of them, naming
+/// the spoiled field.
+#[cfg(test)]
+pub(super) fn assert_each_spoil_is_refused<S: crate::stage::Stage>(spoils: &[Spoil<S::Params>]) {
+    if let Err(e) = S::new(S::Params::default()) {
+        panic!("{}: the defaults were refused: {e}", S::KIND);
+    }
+    for (field, spoil) in spoils {
+        let mut p = S::Params::default();
+        spoil(&mut p);
+        match S::new(p) {
+            Err(e) => assert_eq!(e.field, *field, "{}: {e}", S::KIND),
+            Ok(_) => panic!("{}.{field}: a bad value was accepted", S::KIND),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{above, fraction, non_negative, share, tolerance};
+
+    #[test]
+    fn nan_and_infinity_fail_every_check_and_the_bounds_are_as_named() {
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert!(fraction("f", x).is_err());
+            assert!(share("f", x).is_err());
+            assert!(tolerance("f", x).is_err());
+            assert!(non_negative("f", x).is_err());
+            assert!(above("f", x, 0.0).is_err());
+        }
+        assert!(fraction("f", 1.0).is_ok() && fraction("f", 0.0).is_err());
+        assert!(share("f", 0.0).is_ok() && share("f", 1.0).is_ok() && share("f", 1.5).is_err());
+        assert!(tolerance("f", 0.0).is_ok() && tolerance("f", 1.0).is_err());
+        assert!(non_negative("f", 0.0).is_ok() && non_negative("f", -0.0).is_ok());
+        assert!(non_negative("f", -1e-300).is_err());
+        assert!(above("f", 1.0, 1.0).is_err() && above("f", 1.5, 1.0).is_ok());
+        let e = fraction("eps", f64::NAN).unwrap_err();
+        assert_eq!(e.to_string(), "params.eps must be in (0, 1], got NaN");
+    }
+}
