@@ -2,7 +2,8 @@
 """Whether a libFuzzer run reached a plateau, from its log.
 
 libFuzzer prints a line `#N NEW cov: C ...` each time an input adds coverage (`C` edges in
-all, after `N` executions). This script prints the steps of that curve from the replay of
+all, after `N` executions); with `-fork=J` the parent prints `#N: cov: C ...` after each job,
+`N` the executions of all jobs so far and `C` the union of their coverage. This script prints the steps of that curve from the replay of
 the kept corpus (`INITED`) on, the executions of the whole run, and the share of the run
 since the last gain. We call a run at a plateau when it gained no edge in the last half of
 its executions: the tail is flat for as long as the fuzzer took to get there.
@@ -18,7 +19,7 @@ import re
 import signal
 import sys
 
-STEP = re.compile(r'^#(\d+)\s+(?:NEW|INITED|REDUCE|RELOAD|pulse|DONE)\s+cov: (\d+)')
+STEP = re.compile(r'^#(\d+)(?::|\s+(?:NEW|INITED|REDUCE|RELOAD|pulse|DONE))\s+cov: (\d+)')
 RUNS = re.compile(r'^stat::number_of_executed_units:\s+(\d+)')
 
 
