@@ -5,65 +5,47 @@
 
 use crate::stage::ParamsError;
 
-/// `x ∈ (0, 1]`.
-pub(super) fn fraction(field: &'static str, x: f64) -> Result<(), ParamsError> {
-    if x > 0.0 && x <= 1.0 {
+/// `Ok` when `ok`, else the error "must be {rule}, got {x}" for `field`.
+fn require(field: &'static str, ok: bool, rule: &str, x: f64) -> Result<(), ParamsError> {
+    if ok {
         Ok(())
     } else {
         Err(ParamsError::invalid(
             field,
-            format!("must be in (0, 1], got {x}"),
+            format!("must be {rule}, got {x}"),
         ))
     }
 }
 
+/// `x ∈ (0, 1]`.
+pub(super) fn fraction(field: &'static str, x: f64) -> Result<(), ParamsError> {
+    require(field, x > 0.0 && x <= 1.0, "in (0, 1]", x)
+}
+
 /// `x ∈ [0, 1]`.
 pub(super) fn share(field: &'static str, x: f64) -> Result<(), ParamsError> {
-    if (0.0..=1.0).contains(&x) {
-        Ok(())
-    } else {
-        Err(ParamsError::invalid(
-            field,
-            format!("must be in [0, 1], got {x}"),
-        ))
-    }
+    require(field, (0.0..=1.0).contains(&x), "in [0, 1]", x)
 }
 
 /// `x ∈ [0, 1)`: a relative tolerance (the zero-mode threshold `λ ≤ tol · λ_max`) or a fraction
 /// of a whole that must stay below it.
 pub(super) fn tolerance(field: &'static str, x: f64) -> Result<(), ParamsError> {
-    if (0.0..1.0).contains(&x) {
-        Ok(())
-    } else {
-        Err(ParamsError::invalid(
-            field,
-            format!("must be in [0, 1), got {x}"),
-        ))
-    }
+    require(field, (0.0..1.0).contains(&x), "in [0, 1)", x)
 }
 
 /// `x` finite and `≥ 0`.
 pub(super) fn non_negative(field: &'static str, x: f64) -> Result<(), ParamsError> {
-    if x >= 0.0 && x.is_finite() {
-        Ok(())
-    } else {
-        Err(ParamsError::invalid(
-            field,
-            format!("must be finite and ≥ 0, got {x}"),
-        ))
-    }
+    require(field, x >= 0.0 && x.is_finite(), "finite and ≥ 0", x)
 }
 
 /// `x` finite and `> low`.
 pub(super) fn above(field: &'static str, x: f64, low: f64) -> Result<(), ParamsError> {
-    if x > low && x.is_finite() {
-        Ok(())
-    } else {
-        Err(ParamsError::invalid(
-            field,
-            format!("must be finite and > {low}, got {x}"),
-        ))
-    }
+    require(
+        field,
+        x > low && x.is_finite(),
+        &format!("finite and > {low}"),
+        x,
+    )
 }
 
 /// A param's name and how to spoil it, for [`assert_each_spoil_is_refused`].

@@ -16,7 +16,9 @@ fn check(opts: &EigsOptions) -> Result<(), ParamsError> {
     if opts.block_size == 0 {
         return Err(ParamsError::invalid("block_size", "must be at least 1"));
     }
-    if opts.subspace != 0 && opts.subspace < opts.k + opts.block_size {
+    // The dense solver has no Krylov subspace: the param is unused there.
+    let krylov = opts.solver != SolverKind::Dense;
+    if krylov && opts.subspace != 0 && opts.subspace < opts.k + opts.block_size {
         return Err(ParamsError::invalid(
             "subspace",
             format!(
@@ -82,8 +84,8 @@ impl Stage for EigsDenseStage {
     type Params = EigsOptions;
 
     fn new(mut opts: EigsOptions) -> Result<Self, ParamsError> {
-        check(&opts)?;
         opts.solver = SolverKind::Dense;
+        check(&opts)?;
         Ok(Self { opts })
     }
 
@@ -95,8 +97,9 @@ impl Stage for EigsDenseStage {
 #[cfg(test)]
 mod tests {
     use super::super::checks::{assert_each_spoil_is_refused, Spoil};
-    use super::EigsStage;
-    use crate::eigs::EigsOptions;
+    use super::{EigsDenseStage, EigsStage};
+    use crate::eigs::{EigsOptions, SolverKind};
+    use crate::stage::Stage;
 
     #[test]
     fn every_bad_value_is_refused_and_the_defaults_pass() {
@@ -108,5 +111,20 @@ mod tests {
             ("subspace", |o| o.subspace = o.k + o.block_size - 1),
         ];
         assert_each_spoil_is_refused::<EigsStage>(&bad);
+    }
+
+    #[test]
+    fn a_small_subspace_is_no_error_where_the_dense_solver_runs() {
+        let small = EigsOptions {
+            subspace: 1,
+            ..EigsOptions::default()
+        };
+        assert!(EigsStage::new(small.clone()).is_err());
+        assert!(EigsDenseStage::new(small.clone()).is_ok());
+        let dense = EigsOptions {
+            solver: SolverKind::Dense,
+            ..small
+        };
+        assert!(EigsStage::new(dense).is_ok());
     }
 }
