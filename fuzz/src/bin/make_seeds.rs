@@ -274,48 +274,70 @@ fn override_variants(pipeline: &str) -> Vec<String> {
     out
 }
 
-/// Run profiles that reach RON's corners from the start: every string escape and raw string
-/// in `cache_dir`, integer bases, separators and overflow, `Some` spelled out and implied,
-/// the struct name, nested comments, an unknown field.
+/// RON strings that reach the parser's corners: every escape (and bad ones), raw and byte
+/// strings, a line continuation, non-ASCII text, an empty string.
+const STRING_CORNERS: &[&str] = &[
+    r#""/tmp/a b/\"q\"/\\/\n\r\t\0""#,
+    r#""\u{41}\u{1F600}\x41\x7f\'""#,
+    r#""\u{110000}""#,
+    r#""\u{D800}""#,
+    r#""\x80""#,
+    r#""\q""#,
+    r#""line\
+    continued""#,
+    r##"r#"raw "quoted" \n"#"##,
+    r###"r##"raw "# inside"##"###,
+    r#"r"raw""#,
+    r#"b"bytes""#,
+    r#"b"\x00\xff\n\u{41}""#,
+    r##"br#"raw bytes"#"##,
+    r#""é ü 日本""#,
+    r#""""#,
+];
+
+/// RON integers: every base, separators, signs, the bounds of `u64` and beyond, and values of
+/// other types where an integer is expected.
+const INTEGER_CORNERS: &[&str] = &[
+    "0x10",
+    "0o17",
+    "0b101",
+    "0xFF_FF",
+    "1_000",
+    "+3",
+    "255",
+    "256",
+    "65536",
+    "4294967296",
+    "18446744073709551615",
+    "18446744073709551616",
+    "-1",
+    "-9223372036854775809",
+    "2.0",
+    "1e3",
+    "'a'",
+];
+
+/// RON floats: exponents, a missing integer or fraction part, separators, signed infinities
+/// and NaN, overflow to infinity, and an integer in another base where a float is expected.
+const FLOAT_CORNERS: &[&str] = &[
+    "1e-3", "1E+3", ".5", "5.", "1_0.2_5", "-inf", "+NaN", "-0.0", "1e400", "0x10", "7", "1.0.0",
+];
+
+/// Run profiles that reach RON's corners from the start: every string of [`STRING_CORNERS`]
+/// in `cache_dir`, every number of [`INTEGER_CORNERS`] in `jobs`, `Some` spelled out and
+/// implied, the struct name, nested comments, an unknown field.
 fn profile_variants() -> Vec<String> {
     let fields = |cache: &str, number: &str| {
         format!(
             "(\n    jobs: {number},\n    workers: 0,\n    cache_dir: {cache},\n    max_file_bytes: 2147483648,\n    max_memory: None,\n)\n"
         )
     };
-    let mut out = Vec::new();
-    for cache in [
-        r#"Some("/tmp/a b/\"q\"/\\/\n\r\t\0")"#,
-        r#"Some("\u{41}\u{1F600}\x41\x7f\'")"#,
-        r#"Some("\u{110000}")"#,
-        r#"Some("\u{D800}")"#,
-        r#"Some("\x80")"#,
-        r#"Some("\q")"#,
-        r#"Some("line\
-    continued")"#,
-        r##"Some(r#"raw "quoted" \n"#)"##,
-        r###"Some(r##"raw "# inside"##)"###,
-        r#"Some(r"raw")"#,
-        r#"Some(b"bytes")"#,
-        r#"Some("é ü 日本")"#,
-        r#""implicit""#,
-        "Some(\"\")",
-    ] {
-        out.push(fields(cache, "2"));
-    }
-    for number in [
-        "0x10",
-        "0o17",
-        "0b101",
-        "1_000",
-        "+3",
-        "18446744073709551615",
-        "18446744073709551616",
-        "-1",
-        "2.0",
-        "1e3",
-        "'a'",
-    ] {
+    let mut out: Vec<String> = STRING_CORNERS
+        .iter()
+        .map(|s| fields(&format!("Some({s})"), "2"))
+        .collect();
+    out.push(fields(r#""implicit""#, "2"));
+    for number in INTEGER_CORNERS {
         out.push(fields("None", number));
     }
     out.push(format!(
@@ -331,6 +353,63 @@ fn profile_variants() -> Vec<String> {
     out.push("(jobs: 1, workers: 1, unknown: 3)".into());
     out.push("(max_memory: Some(8589934592), max_file_bytes: 0)".into());
     out.push("()".into());
+    out
+}
+
+/// The default pipeline with RON's corners where the planner reads them, so that the fuzzer
+/// starts in the parser paths that a long run found late: each of [`STRING_CORNERS`] as a
+/// node id, an input port and an input source; each of [`INTEGER_CORNERS`] as `eigs.k` and
+/// of [`FLOAT_CORNERS`] as `wks.variance`; every extension, the struct name left out or
+/// misspelt, comments between all tokens, trailing commas dropped; and plans of many nodes
+/// (one `load` feeding 40 `laplacian`s, and the same ids twice).
+fn ron_corner_variants(pipeline: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for s in STRING_CORNERS {
+        out.push(pipeline.replacen(r#"(id: "mesh""#, &format!("(id: {s}"), 1));
+        out.push(pipeline.replacen(
+            r#"{"mesh": "mesh.mesh"}"#,
+            &format!("{{{s}: \"mesh.mesh\"}}"),
+            1,
+        ));
+        out.push(pipeline.replacen(r#"{"mesh": "mesh.mesh"}"#, &format!("{{\"mesh\": {s}}}"), 1));
+    }
+    for n in INTEGER_CORNERS {
+        out.push(pipeline.replacen("k: 100", &format!("k: {n}"), 1));
+    }
+    for x in FLOAT_CORNERS {
+        out.push(pipeline.replacen("variance: 7.0", &format!("variance: {x}"), 1));
+    }
+    for ext in [
+        "implicit_some",
+        "unwrap_newtypes",
+        "unwrap_variant_newtypes",
+        "explicit_struct_names",
+        "implicit_some, unwrap_newtypes",
+        "no_such_extension",
+    ] {
+        out.push(format!("#![enable({ext})]\n{pipeline}"));
+    }
+    out.push(pipeline.replacen("Pipeline(", "(", 1));
+    out.push(pipeline.replacen("Pipeline(", "Pipelin(", 1));
+    out.push(pipeline.replace(", ", " /* a /* nested */ comment */ , // line\n "));
+    out.push(pipeline.replace(",\n", "\n"));
+    out.push(pipeline.replace(": ", " :\t\r\n "));
+    let body = |n: usize| -> String {
+        let mut nodes = String::from("    (id: \"mesh\", kind: \"load\"),\n");
+        for i in 0..n {
+            let _ = writeln!(
+                nodes,
+                "    (id: \"ops{i}\", kind: \"laplacian\", inputs: {{\"mesh\": \"mesh.mesh\"}}),"
+            );
+        }
+        nodes
+    };
+    out.push(format!("Pipeline(version: 1, nodes: [\n{}])\n", body(40)));
+    out.push(format!(
+        "Pipeline(version: 1, nodes: [\n{}{}])\n",
+        body(20),
+        body(20)
+    ));
     out
 }
 
@@ -413,6 +492,13 @@ fn main() {
         put(
             &corpus.join("pipeline"),
             &format!("set-{i}.ron"),
+            text.as_bytes(),
+        );
+    }
+    for (i, text) in ron_corner_variants(&default).iter().enumerate() {
+        put(
+            &corpus.join("pipeline"),
+            &format!("ron-{i}.ron"),
             text.as_bytes(),
         );
     }
