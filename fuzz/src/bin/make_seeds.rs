@@ -413,6 +413,44 @@ fn ron_corner_variants(pipeline: &str) -> Vec<String> {
     out
 }
 
+/// The bounds of every integer width RON tries (`i8` … `u64`) and the values one past them,
+/// in each base (`0x`, `0o`, `0b`, decimal), with a sign and with `_` separators: RON reads
+/// a number of unknown type (a node's `params` before its kind is known) as the narrowest
+/// width that holds it, one parse per width, each with its own overflow branch, which a
+/// long run otherwise finds one width and base at a time.
+fn integer_bounds() -> Vec<String> {
+    let mut values: Vec<i128> = Vec::new();
+    for bits in [8u32, 16, 32, 64] {
+        let (umax, imax) = ((1i128 << bits) - 1, (1i128 << (bits - 1)) - 1);
+        values.extend([umax, umax + 1, imax, imax + 1, -imax - 1, -imax - 2]);
+    }
+    let mut out = Vec::new();
+    for v in values {
+        let (sign, m) = (if v < 0 { "-" } else { "" }, v.unsigned_abs());
+        let digits = [
+            format!("{m}"),
+            format!("0x{m:X}"),
+            format!("0o{m:o}"),
+            format!("0b{m:b}"),
+        ];
+        for d in digits {
+            let grouped: String = d
+                .chars()
+                .enumerate()
+                .flat_map(|(i, c)| (i > 2 && i % 3 == 0).then_some('_').into_iter().chain([c]))
+                .collect();
+            out.push(format!("{sign}{d}"));
+            if grouped != d {
+                out.push(format!("{sign}{grouped}"));
+            }
+        }
+        if v >= 0 {
+            out.push(format!("+{m}"));
+        }
+    }
+    out
+}
+
 /// A pipeline of one node `n` of `kind` with `params`.
 fn one_node(kind: &str, params: &str) -> String {
     format!("Pipeline(version: 1, nodes: [(id: \"n\", kind: \"{kind}\", params: {params})])\n")
@@ -494,6 +532,20 @@ fn main() {
             &format!("set-{i}.ron"),
             text.as_bytes(),
         );
+    }
+    // Each integer bound as a param of unknown type (read as RON first) that is also a
+    // `usize` (`eigs.k`) and once where a float is expected (`wks.variance`).
+    for (i, n) in integer_bounds().iter().enumerate() {
+        for (kind, params) in [
+            ("eigs", format!("(k: {n})")),
+            ("wks", format!("(variance: {n})")),
+        ] {
+            put(
+                &corpus.join("pipeline"),
+                &format!("int-{kind}-{i}.ron"),
+                one_node(kind, &params).as_bytes(),
+            );
+        }
     }
     for (i, text) in ron_corner_variants(&default).iter().enumerate() {
         put(
