@@ -1,7 +1,7 @@
 //! Plans: a pipeline spec checked and typed before anything runs (kinds, params, ports, port
 //! types, cycles, unconnected inputs, duplicate ids), as immutable data.
 
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 use std::fmt;
 
 use super::registry::{build_stage, known_kinds, BuildError, DynStage};
@@ -175,7 +175,9 @@ pub fn plan(
             ),
         ));
     }
-    let mut index = HashMap::new();
+    // Ordered maps and plain vectors only: planning the same text twice takes the same
+    // branches (a `HashMap`'s random seed would not; the fuzzer reads that as new coverage).
+    let mut index = BTreeMap::new();
     for (i, n) in spec.nodes.iter().enumerate() {
         if let Some(first) = index.insert(n.id.clone(), i) {
             let _ = first;
@@ -398,11 +400,10 @@ pub fn plan(
         ));
     }
     // Assemble in topological order.
-    let new_index: HashMap<usize, usize> = order
-        .iter()
-        .enumerate()
-        .map(|(new, &old)| (old, new))
-        .collect();
+    let mut new_index = vec![0; n_nodes];
+    for (new, &old) in order.iter().enumerate() {
+        new_index[old] = new;
+    }
     let mut slots: Vec<Option<Box<dyn DynStage>>> = built.into_iter().map(Some).collect();
     let mut nodes = Vec::with_capacity(n_nodes);
     let mut hasher = blake3::Hasher::new();
@@ -411,7 +412,7 @@ pub fn plan(
         let stage = slots[old].take().expect("each node once");
         let ins: Vec<(usize, usize)> = inputs[old]
             .iter()
-            .map(|&(p, o)| (new_index[&p], o))
+            .map(|&(p, o)| (new_index[p], o))
             .collect();
         hasher.update(
             format!(
