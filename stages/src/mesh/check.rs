@@ -2,7 +2,7 @@
 //! vertices removed, components handled by policy, and the topology report
 //! (non-manifold edges and vertices, boundary loops, Euler characteristic).
 
-use std::collections::HashSet;
+use std::collections::BTreeSet;
 
 use serde::{Deserialize, Serialize};
 
@@ -89,7 +89,9 @@ pub fn clean(
     };
 
     // 1. Degenerate and duplicate faces.
-    let mut seen = HashSet::with_capacity(mesh.n_faces());
+    // Ordered sets here and below: no hash seed, so the same mesh always takes the same
+    // branches (the fuzz targets rely on that), and no hash a hostile file can make collide.
+    let mut seen = BTreeSet::new();
     let mut faces = Vec::with_capacity(mesh.n_faces());
     for f in &mesh.faces {
         let [a, b, c] = f.map(|v| mesh.positions[v as usize]);
@@ -254,7 +256,7 @@ fn topology(mesh: &Mesh, report: &mut MeshReport) {
         }
         i = j;
     }
-    let mut loops = HashSet::new();
+    let mut loops = BTreeSet::new();
     for v in 0..mesh.n_verts() as u32 {
         if on_boundary[v as usize] {
             loops.insert(boundary.find(v));
