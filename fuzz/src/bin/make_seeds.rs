@@ -414,7 +414,8 @@ fn ron_corner_variants(pipeline: &str) -> Vec<String> {
 }
 
 /// The bounds of every integer width RON tries (`i8` … `u64`) and the values one past them,
-/// in each base (`0x`, `0o`, `0b`, decimal), with a sign and with `_` separators: RON reads
+/// and the values that overflow in the multiplication by the base instead, each in every base
+/// (`0x`, `0o`, `0b`, decimal), with a sign and with `_` separators: RON reads
 /// a number of unknown type (a node's `params` before its kind is known) as the narrowest
 /// width that holds it, one parse per width, each with its own overflow branch, which a
 /// long run otherwise finds one width and base at a time.
@@ -423,6 +424,11 @@ fn integer_bounds() -> Vec<String> {
     for bits in [8u32, 16, 32, 64] {
         let (umax, imax) = ((1i128 << bits) - 1, (1i128 << (bits - 1)) - 1);
         values.extend([umax, umax + 1, imax, imax + 1, -imax - 1, -imax - 2]);
+        // One digit too many, so that the overflow comes in the multiplication by the base
+        // rather than in the addition of the last digit (`256` against `260` for `u8`).
+        for base in [10i128, 16, 8, 2] {
+            values.extend([(umax / base + 1) * base, -((imax + 1) / base + 1) * base]);
+        }
     }
     let mut out = Vec::new();
     for v in values {
