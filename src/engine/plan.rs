@@ -179,8 +179,7 @@ pub fn plan(
     // branches (a `HashMap`'s random seed would not; the fuzzer reads that as new coverage).
     let mut index = BTreeMap::new();
     for (i, n) in spec.nodes.iter().enumerate() {
-        if let Some(first) = index.insert(n.id.clone(), i) {
-            let _ = first;
+        if index.insert(n.id.clone(), i).is_some() {
             // The second declaration's position.
             let mut count = 0;
             let needle = format!("\"{}\"", n.id);

@@ -430,6 +430,9 @@ fn integer_bounds() -> Vec<String> {
             values.extend([(umax / base + 1) * base, -((imax + 1) / base + 1) * base]);
         }
     }
+    // `256` is both one past `u8` and its overflow in the multiplication by 2, 8 and 16.
+    values.sort_unstable();
+    values.dedup();
     let mut out = Vec::new();
     for v in values {
         let (sign, m) = (if v < 0 { "-" } else { "" }, v.unsigned_abs());
