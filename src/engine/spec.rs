@@ -42,8 +42,8 @@ pub struct NodeSpec {
     /// The stage's params, deserialized per kind at plan time.
     #[serde(default)]
     pub params: Option<Box<ron::value::RawValue>>,
-    /// Input port → `"node.port"`.
-    #[serde(default)]
+    /// Input port → `"node.port"`. A port written twice is an error, not the last one kept.
+    #[serde(default, deserialize_with = "unique_inputs")]
     pub inputs: BTreeMap<String, String>,
     /// Worker threads for this node.
     #[serde(default)]
@@ -54,6 +54,36 @@ pub struct NodeSpec {
     /// Checkpoint retention.
     #[serde(default)]
     pub keep: Option<Keep>,
+}
+
+/// A node's `inputs` map, refusing a port given twice (serde's map would keep the last source
+/// and drop the first without a word).
+fn unique_inputs<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<BTreeMap<String, String>, D::Error> {
+    struct Inputs;
+    impl<'de> serde::de::Visitor<'de> for Inputs {
+        type Value = BTreeMap<String, String>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a map of input port to \"node.port\"")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(
+            self,
+            mut map: A,
+        ) -> Result<Self::Value, A::Error> {
+            let mut out = BTreeMap::new();
+            while let Some((port, source)) = map.next_entry::<String, String>()? {
+                if let Some(first) = out.get(&port) {
+                    return Err(serde::de::Error::custom(format!(
+                        "input `{port}` is given twice (\"{first}\", then \"{source}\"); keep one"
+                    )));
+                }
+                out.insert(port, source);
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_map(Inputs)
 }
 
 /// A pipeline file.

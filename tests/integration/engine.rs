@@ -361,7 +361,11 @@ fn keep_going_reports_failures_and_exits_1() {
 }
 
 fn plan_error(text: &str, extra: &[&str]) -> String {
-    let d = scratch("planerr");
+    // One folder per call: tests run in parallel threads of one process, and a shared folder
+    // would let one test plan another's file.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let d = scratch(&format!("planerr-{call}"));
     let pipe = write(&d, "bad.ron", text);
     let r = symflow()
         .arg("validate")
@@ -459,6 +463,53 @@ fn cycles_are_named() {
         "{e}"
     );
     assert!(e.ends_with("; remove one of its edges"), "{e}");
+}
+
+#[test]
+fn a_cycle_behind_a_tail_is_named_without_the_tail() {
+    // `t` and `u` hang below the cycle and come first in the file: the planner walks
+    // from `u` into the cycle and must name only the nodes on it.
+    let text = r#"Pipeline(version: 1, nodes: [
+        (id: "u", kind: "laplacian", inputs: {"mesh": "t.operators"}),
+        (id: "t", kind: "laplacian", inputs: {"mesh": "a0.operators"}),
+        (id: "a0", kind: "laplacian", inputs: {"mesh": "a2.operators"}),
+        (id: "a1", kind: "laplacian", inputs: {"mesh": "a0.operators"}),
+        (id: "a2", kind: "laplacian", inputs: {"mesh": "a1.operators"}),
+    ])"#;
+    let e = plan_error(text, &[]);
+    let cycle = e
+        .split(": the pipeline has a cycle: ")
+        .nth(1)
+        .and_then(|r| r.strip_suffix("; remove one of its edges"))
+        .unwrap_or_else(|| panic!("{e}"));
+    let names: Vec<&str> = cycle.split(" -> ").collect();
+    assert_eq!(names.len(), 4, "{e}");
+    assert_eq!(names[0], names[3], "{e}");
+    let mut on_cycle = names[..3].to_vec();
+    on_cycle.sort_unstable();
+    assert_eq!(on_cycle, ["a0", "a1", "a2"], "{e}");
+    // Each arrow is a real edge, producer -> consumer.
+    let feeds = |a: &str, b: &str| {
+        text.contains(&format!(
+            "(id: \"{b}\", kind: \"laplacian\", inputs: {{\"mesh\": \"{a}.operators\"}})"
+        ))
+    };
+    assert!(names.windows(2).all(|w| feeds(w[0], w[1])), "{e}");
+}
+
+#[test]
+fn an_input_given_twice_is_an_error_not_the_last_one_kept() {
+    let text = r#"Pipeline(version: 1, nodes: [
+        (id: "mesh", kind: "load"),
+        (id: "other", kind: "load"),
+        (id: "ops", kind: "laplacian", inputs: {"mesh": "mesh.mesh", "mesh": "other.mesh"}),
+    ])"#;
+    let e = plan_error(text, &[]);
+    assert!(e.contains("bad.ron:4:"), "{e}");
+    assert!(
+        e.contains("input `mesh` is given twice (\"mesh.mesh\", then \"other.mesh\"); keep one"),
+        "{e}"
+    );
 }
 
 #[test]
