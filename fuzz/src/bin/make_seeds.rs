@@ -461,6 +461,114 @@ fn integer_bounds() -> Vec<String> {
 }
 
 /// A pipeline of one node `n` of `kind` with `params`.
+/// Pipelines that take each of the planner's graph checks, built from the registry's ports
+/// (a long run found a node downstream of a cycle only after 164 M executions): every
+/// output of every kind wired to every input of every kind (a match or a type mismatch, and
+/// each stage's port lists read); a self-loop per kind; cycles of 2, 3 and 5 nodes, alone,
+/// behind a tail of one and two nodes, twice, and beside a valid chain; each malformed or
+/// dangling reference; a port the kind does not have; an input given twice; no node at all;
+/// versions other than 1.
+fn graph_variants(pipeline: &str) -> Vec<String> {
+    let kinds = symflow::engine::registry::kinds();
+    let file = |nodes: &[String]| format!("Pipeline(version: 1, nodes: [\n{}])\n", nodes.concat());
+    let node = |id: &str, kind: &str, inputs: &[(&str, String)]| {
+        let ins: Vec<String> = inputs
+            .iter()
+            .map(|(p, r)| format!("\"{p}\": \"{r}\""))
+            .collect();
+        format!(
+            "    (id: \"{id}\", kind: \"{kind}\", inputs: {{{}}}),\n",
+            ins.join(", ")
+        )
+    };
+    let mut out = Vec::new();
+    for consumer in &kinds {
+        for port in consumer.inputs {
+            for producer in &kinds {
+                for o in producer.outputs {
+                    out.push(file(&[
+                        node("p", producer.kind, &[]),
+                        node("c", consumer.kind, &[(port.name, format!("p.{}", o.name))]),
+                    ]));
+                }
+            }
+        }
+    }
+    // A kind whose first input can take the output of its own kind's first output port
+    // (type aside: cycles are found before types are checked).
+    let looping: Vec<_> = kinds
+        .iter()
+        .filter(|k| !k.inputs.is_empty() && !k.outputs.is_empty())
+        .collect();
+    for k in &looping {
+        let (p, o) = (k.inputs[0].name, k.outputs[0].name);
+        out.push(file(&[node("a", k.kind, &[(p, format!("a.{o}"))])]));
+    }
+    let k = looping[0];
+    let (p, o) = (k.inputs[0].name, k.outputs[0].name);
+    let ring = |prefix: &str, len: usize| -> Vec<String> {
+        (0..len)
+            .map(|i| {
+                let next = format!("{prefix}{}.{o}", (i + 1) % len);
+                node(&format!("{prefix}{i}"), k.kind, &[(p, next)])
+            })
+            .collect()
+    };
+    let source = node("mesh", "load", &[]);
+    for len in [2, 3, 5] {
+        out.push(file(&ring("a", len)));
+        let mut tail = vec![node("t", k.kind, &[(p, format!("a0.{o}"))])];
+        tail.extend(ring("a", len));
+        out.push(file(&tail));
+        let mut tail2 = vec![
+            node("u", k.kind, &[(p, format!("t.{o}"))]),
+            node("t", k.kind, &[(p, format!("a1.{o}"))]),
+        ];
+        tail2.extend(ring("a", len));
+        out.push(file(&tail2));
+        let mut two = ring("a", len);
+        two.extend(ring("b", len));
+        out.push(file(&two));
+        let mut beside = vec![
+            source.clone(),
+            node("ops", "laplacian", &[("mesh", "mesh.mesh".into())]),
+        ];
+        beside.extend(ring("a", len));
+        out.push(file(&beside));
+    }
+    for reference in [
+        "mesh",
+        "nope.mesh",
+        "mesh.nope",
+        ".mesh",
+        "mesh.",
+        "a.b.c",
+        "",
+        "mesh.mesh.mesh",
+        "ops.mesh",
+    ] {
+        out.push(pipeline.replacen("\"mesh.mesh\"", &format!("\"{reference}\""), 1));
+    }
+    out.push(pipeline.replacen("{\"mesh\": \"mesh.mesh\"}", "{\"nope\": \"mesh.mesh\"}", 1));
+    out.push(pipeline.replacen(
+        "{\"mesh\": \"mesh.mesh\"}",
+        "{\"mesh\": \"mesh.mesh\", \"mesh\": \"mesh.mesh\"}",
+        1,
+    ));
+    out.push(pipeline.replacen("{\"mesh\": \"mesh.mesh\"}", "{}", 1));
+    out.push(file(&[node(
+        "mesh",
+        "load",
+        &[("mesh", "mesh.mesh".into())],
+    )]));
+    out.push(file(&[]));
+    out.push(file(&[source.clone(), source.clone(), source]));
+    for v in ["0", "2", "4294967296", "-1"] {
+        out.push(pipeline.replacen("version: 1", &format!("version: {v}"), 1));
+    }
+    out
+}
+
 fn one_node(kind: &str, params: &str) -> String {
     format!("Pipeline(version: 1, nodes: [(id: \"n\", kind: \"{kind}\", params: {params})])\n")
 }
@@ -555,6 +663,13 @@ fn main() {
                 one_node(kind, &params).as_bytes(),
             );
         }
+    }
+    for (i, text) in graph_variants(&default).iter().enumerate() {
+        put(
+            &corpus.join("pipeline"),
+            &format!("graph-{i}.ron"),
+            text.as_bytes(),
+        );
     }
     for (i, text) in ron_corner_variants(&default).iter().enumerate() {
         put(
