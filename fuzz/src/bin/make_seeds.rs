@@ -413,6 +413,65 @@ fn ron_corner_variants(pipeline: &str) -> Vec<String> {
     out
 }
 
+/// Numbers with RON's type suffixes (`255u8`, `-0x80i8`, `1.5f32`, `inff64`, `-NaNf32`): for
+/// each integer width the bounds and one past them, in decimal and hex; every float literal
+/// with `f32` and `f64`; an overflow to infinity in `f32`; and the near misses (a suffix run
+/// into an identifier, `i128` without RON's `integer128`, `f16`, a bad digit before a
+/// suffix). RON parses a suffixed number in its own width and converts it afterwards, one
+/// branch per (suffix, target type), which a long run otherwise finds one pair at a time.
+fn typed_numbers() -> Vec<String> {
+    let mut out = Vec::new();
+    for bits in [8u32, 16, 32, 64] {
+        let (umax, imax) = ((1i128 << bits) - 1, (1i128 << (bits - 1)) - 1);
+        for (suffix, values) in [
+            (format!("u{bits}"), vec![0, umax, umax + 1, -1]),
+            (
+                format!("i{bits}"),
+                vec![0, imax, imax + 1, -imax - 1, -imax - 2],
+            ),
+        ] {
+            for v in values {
+                let (sign, m) = (if v < 0 { "-" } else { "" }, v.unsigned_abs());
+                out.push(format!("{sign}{m}{suffix}"));
+                out.push(format!("{sign}0x{m:X}{suffix}"));
+            }
+        }
+    }
+    for literal in ["inf", "+inf", "-inf", "NaN", "+NaN", "-NaN"] {
+        for suffix in ["f32", "f64"] {
+            out.push(format!("{literal}{suffix}"));
+        }
+    }
+    for x in [
+        "1.5f32",
+        "1.5f64",
+        "1e39f32",
+        "1e-50f32",
+        "1e308f64",
+        "1_000.5f64",
+        "1.f32",
+        ".5f64",
+        "2f32",
+        "-2f64",
+        "1.0f16",
+        "1.0f32x",
+        "inff32x",
+        "1u8x",
+        "1i128",
+        "1u128",
+        "0x1Gu8",
+        "_1u8",
+        "1_u8",
+        "0b2i8",
+        "-0u8",
+        "1.5u8",
+        "1e3i32",
+    ] {
+        out.push(x.to_string());
+    }
+    out
+}
+
 /// The bounds of every integer width RON tries (`i8` … `u64`) and the values one past them,
 /// and the values that overflow in the multiplication by the base instead, each in every base
 /// (`0x`, `0o`, `0b`, decimal), with a sign and with `_` separators: RON reads
@@ -661,6 +720,24 @@ fn main() {
                 &corpus.join("pipeline"),
                 &format!("int-{kind}-{i}.ron"),
                 one_node(kind, &params).as_bytes(),
+            );
+        }
+    }
+    // Each suffixed number where a `usize` (`eigs.k`), an `f64` (`wks.variance`) and the
+    // file's `u32` (`version`) are read.
+    for (i, n) in typed_numbers().iter().enumerate() {
+        for (name, text) in [
+            ("eigs", one_node("eigs", &format!("(k: {n})"))),
+            ("wks", one_node("wks", &format!("(variance: {n})"))),
+            (
+                "version",
+                one_node("load", "()").replacen("version: 1", &format!("version: {n}"), 1),
+            ),
+        ] {
+            put(
+                &corpus.join("pipeline"),
+                &format!("typed-{name}-{i}.ron"),
+                text.as_bytes(),
             );
         }
     }
