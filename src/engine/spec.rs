@@ -1,6 +1,7 @@
 //! Pipeline files as written (RON): nodes with kind, params, inputs and per-node options.
 //! Parsed, not checked: [`super::plan`] turns a spec into a checked plan.
 
+use std::collections::btree_map::Entry;
 use std::collections::BTreeMap;
 
 use serde::Deserialize;
@@ -73,12 +74,18 @@ fn unique_inputs<'de, D: serde::Deserializer<'de>>(
         ) -> Result<Self::Value, A::Error> {
             let mut out = BTreeMap::new();
             while let Some((port, source)) = map.next_entry::<String, String>()? {
-                if let Some(first) = out.get(&port) {
-                    return Err(serde::de::Error::custom(format!(
-                        "input `{port}` is given twice (\"{first}\", then \"{source}\"); keep one"
-                    )));
+                match out.entry(port) {
+                    Entry::Vacant(slot) => {
+                        slot.insert(source);
+                    }
+                    Entry::Occupied(first) => {
+                        return Err(serde::de::Error::custom(format!(
+                            "input `{}` is given twice (\"{}\", then \"{source}\"); keep one",
+                            first.key(),
+                            first.get()
+                        )));
+                    }
                 }
-                out.insert(port, source);
             }
             Ok(out)
         }

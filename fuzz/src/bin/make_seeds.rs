@@ -394,23 +394,34 @@ fn ron_corner_variants(pipeline: &str) -> Vec<String> {
     out.push(pipeline.replace(", ", " /* a /* nested */ comment */ , // line\n "));
     out.push(pipeline.replace(",\n", "\n"));
     out.push(pipeline.replace(": ", " :\t\r\n "));
-    let body = |n: usize| -> String {
-        let mut nodes = String::from("    (id: \"mesh\", kind: \"load\"),\n");
-        for i in 0..n {
-            let _ = writeln!(
-                nodes,
-                "    (id: \"ops{i}\", kind: \"laplacian\", inputs: {{\"mesh\": \"mesh.mesh\"}}),"
-            );
-        }
+    let body = |n: usize| -> Vec<String> {
+        let mut nodes = vec![node("mesh", "load", None, &[])];
+        nodes.extend((0..n).map(|i| {
+            node(
+                &format!("ops{i}"),
+                "laplacian",
+                None,
+                &[("mesh", "mesh.mesh".into())],
+            )
+        }));
         nodes
     };
-    out.push(format!("Pipeline(version: 1, nodes: [\n{}])\n", body(40)));
-    out.push(format!(
-        "Pipeline(version: 1, nodes: [\n{}{}])\n",
-        body(20),
-        body(20)
-    ));
+    out.push(pipeline_file(&body(40)));
+    out.push(pipeline_file(&[body(20), body(20)].concat()));
     out
+}
+
+/// The integer widths RON reads, in bits (`i8`/`u8` … `i64`/`u64`).
+const WIDTHS: [u32; 4] = [8, 16, 32, 64];
+
+/// The largest unsigned and signed values of a `bits`-wide integer (`255`, `127` for 8).
+fn max_of_width(bits: u32) -> (i128, i128) {
+    ((1i128 << bits) - 1, (1i128 << (bits - 1)) - 1)
+}
+
+/// `v` as a sign (`"-"` or `""`) and its magnitude, to write in any base.
+fn sign_and_magnitude(v: i128) -> (&'static str, u128) {
+    (if v < 0 { "-" } else { "" }, v.unsigned_abs())
 }
 
 /// Numbers with RON's type suffixes (`255u8`, `-0x80i8`, `1.5f32`, `inff64`, `-NaNf32`): for
@@ -421,8 +432,8 @@ fn ron_corner_variants(pipeline: &str) -> Vec<String> {
 /// branch per (suffix, target type), which a long run otherwise finds one pair at a time.
 fn typed_numbers() -> Vec<String> {
     let mut out = Vec::new();
-    for bits in [8u32, 16, 32, 64] {
-        let (umax, imax) = ((1i128 << bits) - 1, (1i128 << (bits - 1)) - 1);
+    for bits in WIDTHS {
+        let (umax, imax) = max_of_width(bits);
         for (suffix, values) in [
             (format!("u{bits}"), vec![0, umax, umax + 1, -1]),
             (
@@ -431,7 +442,7 @@ fn typed_numbers() -> Vec<String> {
             ),
         ] {
             for v in values {
-                let (sign, m) = (if v < 0 { "-" } else { "" }, v.unsigned_abs());
+                let (sign, m) = sign_and_magnitude(v);
                 out.push(format!("{sign}{m}{suffix}"));
                 out.push(format!("{sign}0x{m:X}{suffix}"));
             }
@@ -480,8 +491,8 @@ fn typed_numbers() -> Vec<String> {
 /// long run otherwise finds one width and base at a time.
 fn integer_bounds() -> Vec<String> {
     let mut values: Vec<i128> = Vec::new();
-    for bits in [8u32, 16, 32, 64] {
-        let (umax, imax) = ((1i128 << bits) - 1, (1i128 << (bits - 1)) - 1);
+    for bits in WIDTHS {
+        let (umax, imax) = max_of_width(bits);
         values.extend([umax, umax + 1, imax, imax + 1, -imax - 1, -imax - 2]);
         // One digit too many, so that the overflow comes in the multiplication by the base
         // rather than in the addition of the last digit (`256` against `260` for `u8`).
@@ -494,7 +505,7 @@ fn integer_bounds() -> Vec<String> {
     values.dedup();
     let mut out = Vec::new();
     for v in values {
-        let (sign, m) = (if v < 0 { "-" } else { "" }, v.unsigned_abs());
+        let (sign, m) = sign_and_magnitude(v);
         let digits = [
             format!("{m}"),
             format!("0x{m:X}"),
@@ -519,7 +530,6 @@ fn integer_bounds() -> Vec<String> {
     out
 }
 
-/// A pipeline of one node `n` of `kind` with `params`.
 /// Pipelines that take each of the planner's graph checks, built from the registry's ports
 /// (a long run found a node downstream of a cycle only after 164 M executions): every
 /// output of every kind wired to every input of every kind (a match or a type mismatch, and
@@ -529,25 +539,15 @@ fn integer_bounds() -> Vec<String> {
 /// versions other than 1.
 fn graph_variants(pipeline: &str) -> Vec<String> {
     let kinds = symflow::engine::registry::kinds();
-    let file = |nodes: &[String]| format!("Pipeline(version: 1, nodes: [\n{}])\n", nodes.concat());
-    let node = |id: &str, kind: &str, inputs: &[(&str, String)]| {
-        let ins: Vec<String> = inputs
-            .iter()
-            .map(|(p, r)| format!("\"{p}\": \"{r}\""))
-            .collect();
-        format!(
-            "    (id: \"{id}\", kind: \"{kind}\", inputs: {{{}}}),\n",
-            ins.join(", ")
-        )
-    };
+    let wired = |id: &str, kind: &str, inputs: &[(&str, String)]| node(id, kind, None, inputs);
     let mut out = Vec::new();
     for consumer in &kinds {
         for port in consumer.inputs {
             for producer in &kinds {
                 for o in producer.outputs {
-                    out.push(file(&[
-                        node("p", producer.kind, &[]),
-                        node("c", consumer.kind, &[(port.name, format!("p.{}", o.name))]),
+                    out.push(pipeline_file(&[
+                        wired("p", producer.kind, &[]),
+                        wired("c", consumer.kind, &[(port.name, format!("p.{}", o.name))]),
                     ]));
                 }
             }
@@ -561,7 +561,11 @@ fn graph_variants(pipeline: &str) -> Vec<String> {
         .collect();
     for k in &looping {
         let (p, o) = (k.inputs[0].name, k.outputs[0].name);
-        out.push(file(&[node("a", k.kind, &[(p, format!("a.{o}"))])]));
+        out.push(pipeline_file(&[wired(
+            "a",
+            k.kind,
+            &[(p, format!("a.{o}"))],
+        )]));
     }
     let k = looping[0];
     let (p, o) = (k.inputs[0].name, k.outputs[0].name);
@@ -569,31 +573,31 @@ fn graph_variants(pipeline: &str) -> Vec<String> {
         (0..len)
             .map(|i| {
                 let next = format!("{prefix}{}.{o}", (i + 1) % len);
-                node(&format!("{prefix}{i}"), k.kind, &[(p, next)])
+                wired(&format!("{prefix}{i}"), k.kind, &[(p, next)])
             })
             .collect()
     };
-    let source = node("mesh", "load", &[]);
+    let source = wired("mesh", "load", &[]);
     for len in [2, 3, 5] {
-        out.push(file(&ring("a", len)));
-        let mut tail = vec![node("t", k.kind, &[(p, format!("a0.{o}"))])];
+        out.push(pipeline_file(&ring("a", len)));
+        let mut tail = vec![wired("t", k.kind, &[(p, format!("a0.{o}"))])];
         tail.extend(ring("a", len));
-        out.push(file(&tail));
+        out.push(pipeline_file(&tail));
         let mut tail2 = vec![
-            node("u", k.kind, &[(p, format!("t.{o}"))]),
-            node("t", k.kind, &[(p, format!("a1.{o}"))]),
+            wired("u", k.kind, &[(p, format!("t.{o}"))]),
+            wired("t", k.kind, &[(p, format!("a1.{o}"))]),
         ];
         tail2.extend(ring("a", len));
-        out.push(file(&tail2));
+        out.push(pipeline_file(&tail2));
         let mut two = ring("a", len);
         two.extend(ring("b", len));
-        out.push(file(&two));
+        out.push(pipeline_file(&two));
         let mut beside = vec![
             source.clone(),
-            node("ops", "laplacian", &[("mesh", "mesh.mesh".into())]),
+            wired("ops", "laplacian", &[("mesh", "mesh.mesh".into())]),
         ];
         beside.extend(ring("a", len));
-        out.push(file(&beside));
+        out.push(pipeline_file(&beside));
     }
     for reference in [
         "mesh",
@@ -615,21 +619,45 @@ fn graph_variants(pipeline: &str) -> Vec<String> {
         1,
     ));
     out.push(pipeline.replacen("{\"mesh\": \"mesh.mesh\"}", "{}", 1));
-    out.push(file(&[node(
+    out.push(pipeline_file(&[wired(
         "mesh",
         "load",
         &[("mesh", "mesh.mesh".into())],
     )]));
-    out.push(file(&[]));
-    out.push(file(&[source.clone(), source.clone(), source]));
+    out.push(pipeline_file(&[]));
+    out.push(pipeline_file(&[source.clone(), source.clone(), source]));
     for v in ["0", "2", "4294967296", "-1"] {
         out.push(pipeline.replacen("version: 1", &format!("version: {v}"), 1));
     }
     out
 }
 
+/// A pipeline file of `nodes` (each from [`node`]), version 1.
+fn pipeline_file(nodes: &[String]) -> String {
+    format!("Pipeline(version: 1, nodes: [\n{}])\n", nodes.concat())
+}
+
+/// One node's line of a pipeline file: its `id`, `kind`, `params` (RON text) if any and its
+/// `inputs` (port, `"node.port"`) if any.
+fn node(id: &str, kind: &str, params: Option<&str>, inputs: &[(&str, String)]) -> String {
+    let mut line = format!("    (id: \"{id}\", kind: \"{kind}\"");
+    if let Some(params) = params {
+        let _ = write!(line, ", params: {params}");
+    }
+    if !inputs.is_empty() {
+        let ins: Vec<String> = inputs
+            .iter()
+            .map(|(p, r)| format!("\"{p}\": \"{r}\""))
+            .collect();
+        let _ = write!(line, ", inputs: {{{}}}", ins.join(", "));
+    }
+    line + "),\n"
+}
+
+/// A pipeline of one node `n` of `kind` with `params`: short inputs in which most bytes are
+/// params.
 fn one_node(kind: &str, params: &str) -> String {
-    format!("Pipeline(version: 1, nodes: [(id: \"n\", kind: \"{kind}\", params: {params})])\n")
+    pipeline_file(&[node("n", kind, Some(params), &[])])
 }
 
 fn main() {
@@ -723,12 +751,21 @@ fn main() {
             );
         }
     }
-    // Each suffixed number where a `usize` (`eigs.k`), an `f64` (`wks.variance`) and the
-    // file's `u32` (`version`) are read.
+    // Each suffixed number where a `usize` (`eigs.k`), an `f64` (`wks.variance`), an
+    // `Option<f64>` (`load.degenerate_ratio`), a list of `usize` (`fmap.zoomout.k_init`) and
+    // the file's `u32` (`version`) are read.
     for (i, n) in typed_numbers().iter().enumerate() {
         for (name, text) in [
             ("eigs", one_node("eigs", &format!("(k: {n})"))),
             ("wks", one_node("wks", &format!("(variance: {n})"))),
+            (
+                "ratio",
+                one_node("load", &format!("(degenerate_ratio: Some({n}))")),
+            ),
+            (
+                "list",
+                one_node("fmap", &format!("(zoomout: (k_init: [8, {n}]))")),
+            ),
             (
                 "version",
                 one_node("load", "()").replacen("version: 1", &format!("version: {n}"), 1),
