@@ -4,6 +4,7 @@
 pub mod commands;
 pub mod engine;
 pub mod eval;
+pub mod fuzzing;
 pub mod input;
 pub mod npy;
 pub mod profile;

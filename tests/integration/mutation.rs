@@ -1,17 +1,19 @@
 //! A bounded, deterministic mutation run over the bodies of the six cargo-fuzz targets
-//! (`fuzz/src/lib.rs`): the mesh readers with the load checks, the pipeline planner (with
-//! `--set` overrides), the profile parser and checkpoint decoding, each fed 20,000 mutants (byte flips, insertions,
-//! deletions, repeated and truncated spans) of seeds built here. It is no substitute for the
-//! coverage-guided runs of `fuzz/README.md`, but it runs in the test suite, so CI replays the
-//! targets on every change without installing cargo-fuzz. A panic fails the test with the
-//! input saved for replay.
+//! (`symflow::fuzzing`): the mesh readers with the load checks, the pipeline planner (with
+//! `--set` overrides), the profile parser and checkpoint decoding, each fed 20,000 mutants
+//! (byte flips, insertions, deletions, repeated and truncated spans) of seeds built here;
+//! then the kept corpus of the long cargo-fuzz runs (`fuzz/grown/`) replayed through the same
+//! bodies. It is no substitute for the coverage-guided runs of `fuzz/README.md`, but it runs
+//! in the test suite, so CI replays the targets on every change without installing
+//! cargo-fuzz. A panic fails the test with the input saved (or named) for replay.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::Path;
 
 use symflow::engine::plan::{plan, Override};
 use symflow::engine::spec::Source;
-use symflow::profile::Profile;
-use symflow::stages::mesh::{clean, parse_mesh_bytes, peek_counts, write_off, CleanOptions};
+use symflow::fuzzing;
+use symflow::stages::mesh::{clean, write_off, CleanOptions};
 use symflow::stages::shapes::icosphere;
 use symflow::stages::stage::{Artifact, LoadedMesh};
 use symflow::store::{decode_checkpoint, decode_record, encode_checkpoint, Record};
@@ -97,18 +99,6 @@ fn run(
     );
 }
 
-/// The `off`, `obj` and `ply` targets' body; accepted when the mesh parses.
-fn mesh(name: &str, data: &[u8]) -> bool {
-    let _ = peek_counts(name, data);
-    match parse_mesh_bytes(name, data) {
-        Ok(m) => {
-            let _ = clean(&m, name, &CleanOptions::default());
-            true
-        }
-        Err(_) => false,
-    }
-}
-
 #[test]
 fn mesh_readers_survive_mutants() {
     let mut off = Vec::new();
@@ -134,14 +124,14 @@ end_header\n"
         &[off],
         &["OFF", "COFF", "nan", "-1", "1e308", "#"],
         MUTANTS / 40,
-        |d| mesh("m.off", d),
+        |d| fuzzing::mesh("m.off", d),
     );
     run(
         "obj",
         &[obj.to_vec()],
         &["v ", "f ", "/", "-9", "nan"],
         MUTANTS / 40,
-        |d| mesh("m.obj", d),
+        |d| fuzzing::mesh("m.obj", d),
     );
     run(
         "ply",
@@ -155,7 +145,7 @@ end_header\n"
             "4294967295",
         ],
         MUTANTS / 80,
-        |d| mesh("m.ply", d),
+        |d| fuzzing::mesh("m.ply", d),
     );
 }
 
@@ -180,15 +170,7 @@ fn pipeline_and_profile_parsers_survive_mutants() {
         &read_all("pipelines"),
         &tokens,
         MUTANTS / 40,
-        |d| {
-            std::str::from_utf8(d).is_ok_and(|text| {
-                let source = Source {
-                    name: "mutant.ron".into(),
-                    text: text.to_string(),
-                };
-                plan(source, &[], 1).is_ok()
-            })
-        },
+        fuzzing::pipeline,
     );
     // `--set node.param=value` on the default pipeline: the override parser, the params
     // splice (`split_struct`) and the kind's checks on the spliced params.
@@ -231,7 +213,7 @@ fn pipeline_and_profile_parsers_survive_mutants() {
         &read_all("configs"),
         &tokens,
         MUTANTS / 40,
-        |d| std::str::from_utf8(d).is_ok_and(|text| Profile::parse("mutant.ron", text).is_ok()),
+        fuzzing::profile,
     );
 }
 
@@ -253,4 +235,50 @@ fn checkpoint_decoding_survives_mutants() {
     run("record", &[payload], &[], MUTANTS / 40, |d| {
         decode_record(d).is_ok()
     });
+}
+
+/// A fuzz target's body: whether it accepted the input.
+type Body = fn(&[u8]) -> bool;
+
+/// The kept corpus: what long cargo-fuzz runs found beyond the generated seeds, kept in
+/// `fuzz/grown/<target>/` so that later runs resume from it (`fuzz/README.md`). Each input
+/// goes through its target's body once: a change that makes any of them panic fails here.
+#[test]
+fn kept_fuzz_corpus_replays() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/grown");
+    let bodies: [(&str, Body); 6] = [
+        ("off", |d| fuzzing::mesh("x.off", d)),
+        ("obj", |d| fuzzing::mesh("x.obj", d)),
+        ("ply", |d| fuzzing::mesh("x.ply", d)),
+        ("pipeline", fuzzing::pipeline),
+        ("profile", fuzzing::profile),
+        ("checkpoint", fuzzing::checkpoint),
+    ];
+    let mut replayed = 0;
+    for (target, body) in bodies {
+        let Ok(dir) = std::fs::read_dir(root.join(target)) else {
+            continue;
+        };
+        let mut files: Vec<_> = dir.map(|e| e.unwrap().path()).collect();
+        files.sort();
+        let mut accepted = 0;
+        for file in &files {
+            let input = std::fs::read(file).unwrap();
+            match catch_unwind(AssertUnwindSafe(|| body(&input))) {
+                Ok(ok) => accepted += ok as usize,
+                Err(_) => panic!("{target}: {} panicked", file.display()),
+            }
+        }
+        eprintln!(
+            "{target}: {} kept inputs replayed, {accepted} accepted, none panicked",
+            files.len()
+        );
+        replayed += files.len();
+    }
+    // The pipeline corpus is committed; its absence means it was lost, not that all is well.
+    assert!(
+        replayed >= 100,
+        "only {replayed} kept inputs under {}",
+        root.display()
+    );
 }
