@@ -16,7 +16,7 @@ use symflow::fuzzing;
 use symflow::stages::mesh::{clean, write_off, CleanOptions};
 use symflow::stages::shapes::icosphere;
 use symflow::stages::stage::{Artifact, LoadedMesh};
-use symflow::store::{decode_checkpoint, decode_record, encode_checkpoint, Record};
+use symflow::store::{decode_record, encode_checkpoint, Record};
 
 /// Mutants per target.
 const MUTANTS: usize = 20_000;
@@ -224,9 +224,13 @@ fn checkpoint_decoding_survives_mutants() {
     let file = encode_checkpoint("eigs", 1, "k", &record).unwrap();
     // A whole file: the checksum turns nearly every mutant into a miss (none need be
     // accepted); what is tested is that no header or length field is trusted before it.
-    run("checkpoint", std::slice::from_ref(&file), &[], 0, |d| {
-        decode_checkpoint(d, "eigs", 1, "k").is_ok()
-    });
+    run(
+        "checkpoint",
+        std::slice::from_ref(&file),
+        &[],
+        0,
+        fuzzing::checkpoint,
+    );
     // The payload behind the checksum (magic 8 bytes, header length 4, header), straight
     // into the record decoder, as a hostile file with a matching checksum would reach it.
     let header_len = u32::from_le_bytes(file[8..12].try_into().unwrap()) as usize;
