@@ -3,10 +3,11 @@
 
 libFuzzer prints, with `-print_coverage=1`, one line per instrumented function:
 `COVERED_FUNC: hits: H edges: C/T NAME FILE:LINE`. This script sums the covered edges `C`
-per origin (symflow's `src/` and `stages/`, each dependency crate, std) and, given a second
-dump, the edges gained per origin and the functions that gained most. It tells whether a
-target that still gains coverage gains it in symflow's code or in a dependency's (for the
-`pipeline` target, mostly ron's parser).
+per origin (symflow's `src/` and `stages/`, each dependency crate, std) in the first dump
+(the table is headed by its file name) and, given a second dump, the edges gained per origin
+and the functions that gained most. It tells whether a target that still gains coverage
+gains it in symflow's code or in a dependency's (for the `pipeline` target, mostly ron's
+parser).
 
 Usage (python3 only):
     B=fuzz/target/x86_64-unknown-linux-gnu/release
@@ -60,6 +61,7 @@ def main():
         sys.exit(__doc__)
     a = read(sys.argv[1])
     agg = per_origin(a)
+    print(f"covered edges in {sys.argv[1]}")
     print(f"{'origin':<18} {'covered edges':>14}")
     for k, (c, t) in sorted(agg.items(), key=lambda x: -x[1][0]):
         if c:
