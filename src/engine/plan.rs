@@ -139,6 +139,24 @@ pub fn split_struct(text: &str) -> Option<Vec<(String, String)>> {
     Some(fields)
 }
 
+/// How a RON error is labelled: `syntax` when the text is not well-formed RON, `invalid
+/// pipeline` when it is well-formed but not a `Pipeline(..)` as symflow reads it (a field
+/// missing, unknown or repeated, a value of the wrong type or length, an unknown variant).
+fn ron_error_kind(code: &ron::Error) -> &'static str {
+    use ron::Error as E;
+    match code {
+        E::Message(_)
+        | E::InvalidValueForType { .. }
+        | E::ExpectedDifferentLength { .. }
+        | E::NoSuchEnumVariant { .. }
+        | E::NoSuchStructField { .. }
+        | E::MissingStructField { .. }
+        | E::DuplicateStructField { .. }
+        | E::ExpectedDifferentStructName { .. } => "invalid pipeline",
+        _ => "syntax",
+    }
+}
+
 fn err(source: &Source, pos: Pos, message: String) -> PlanError {
     PlanError {
         file: source.name.clone(),
@@ -163,7 +181,11 @@ pub fn plan(
                 line: e.span.start.line,
                 col: e.span.start.col,
             };
-            err(&source, pos, format!("syntax: {}", e.code))
+            err(
+                &source,
+                pos,
+                format!("{}: {}", ron_error_kind(&e.code), e.code),
+            )
         })?;
     if spec.version != 1 {
         return Err(err(
@@ -477,7 +499,40 @@ fn params_error(
 
 #[cfg(test)]
 mod tests {
-    use super::split_struct;
+    use super::{plan, split_struct, Source};
+
+    fn message(text: &str) -> String {
+        let source = Source {
+            name: "t.ron".into(),
+            text: text.into(),
+        };
+        match plan(source, &[], 1) {
+            Err(e) => e.message,
+            Ok(_) => panic!("{text:?} planned"),
+        }
+    }
+
+    #[test]
+    fn labels_malformed_ron_as_syntax_and_wrong_fields_as_invalid_pipeline() {
+        for text in [
+            "Pipeline(version: 1, nodes: [",
+            "Pipeline(version: 1,, nodes: [])",
+        ] {
+            let m = message(text);
+            assert!(m.starts_with("syntax: "), "{text:?} gave {m:?}");
+        }
+        for (text, says) in [
+            ("Pipeline(version: 1, nodes: [], bogus: 3)", "bogus"),
+            ("Pipeline(nodes: [])", "version"),
+            ("Pipeline(version: 1, version: 1, nodes: [])", "version"),
+        ] {
+            let m = message(text);
+            assert!(
+                m.starts_with("invalid pipeline: ") && m.contains(says),
+                "{text:?} gave {m:?}"
+            );
+        }
+    }
 
     #[test]
     fn splits_nested_structs() {
