@@ -11,9 +11,16 @@ its executions: the tail is flat for as long as the fuzzer took to get there.
 With `--chain`, the logs are successive runs resuming the same corpus, read as one run:
 executions add up, and a gain is a `cov` above every earlier run's.
 
+With `--trim`, it prints only the lines of a log that this script reads and that change its
+answer (the first coverage line, each line where cov rose, the last coverage line and the
+final stats), so a run's curve can be kept in the repository (`fuzz/runs/`) and still be read
+by `--chain` when the full log, in `/tmp`, is gone with the machine. A kept log starts with a
+line `# text-sha256: HASH` (the binary's code); `--chain` refuses logs of different binaries.
+
 Usage (python3 only):
     python3 fuzz/plateau.py LOG [LOG ...]
     python3 fuzz/plateau.py --chain FIRST_LOG SECOND_LOG ...
+    python3 fuzz/plateau.py --trim LOG > fuzz/runs/NAME.log
 """
 import re
 import signal
@@ -21,6 +28,17 @@ import sys
 
 STEP = re.compile(r'^#(\d+)(?::|\s+(?:NEW|INITED|REDUCE|RELOAD|pulse|DONE))\s+cov: (\d+)')
 RUNS = re.compile(r'^stat::number_of_executed_units:\s+(\d+)')
+BINARY = re.compile(r'^# text-sha256: ([0-9a-f]{64})')
+
+
+def binary(path):
+    """The `# text-sha256:` header of a kept log (the binary that ran it), or None."""
+    with open(path, errors='replace') as f:
+        for line in f:
+            m = BINARY.match(line)
+            if m:
+                return m.group(1)
+    return None
 
 
 def curve(path):
@@ -56,8 +74,37 @@ def report(name, steps, total):
         print(f'  #{n:>12,}  cov {cov}')
 
 
+def trim(path):
+    """The lines of the log at `path` that `curve` needs to give the same answer: the first
+    coverage line (or `INITED`), each line where cov rose, the last coverage line, and the
+    final stats."""
+    steps, stats, best = [], [], None
+    with open(path, errors='replace') as f:
+        for line in f:
+            line = line.rstrip('\n')
+            m = STEP.match(line)
+            if m:
+                cov = int(m.group(2))
+                if 'INITED' in line and not any('INITED' in k for k, _ in steps):
+                    steps, best = [], None
+                gain = best is None or cov > best
+                best = cov if gain else best
+                steps.append((line, gain))
+            elif RUNS.match(line):
+                stats.append(line)
+    kept = [line for i, (line, gain) in enumerate(steps) if gain or i == len(steps) - 1]
+    return kept + stats
+
+
 def main(args):
-    if args[0] == '--chain':
+    if args[0] == '--trim':
+        for path in args[1:]:
+            print('\n'.join(trim(path)))
+    elif args[0] == '--chain':
+        hashes = {p: binary(p) for p in args[1:]}
+        if len({h for h in hashes.values() if h}) > 1:
+            listed = '\n'.join(f'  {h or "(no header)"}  {p}' for p, h in hashes.items())
+            sys.exit(f'not one chain: the runs were made by different binaries\n{listed}')
         steps, offset = [], 0
         for path in args[1:]:
             s, total = curve(path)
@@ -73,6 +120,6 @@ def main(args):
 
 if __name__ == '__main__':
     signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # `| head` ends quietly
-    if len(sys.argv) < 2 or sys.argv[1:] == ['--chain']:
+    if len(sys.argv) < 2 or sys.argv[1:] in (['--chain'], ['--trim']):
         sys.exit(__doc__)
     main(sys.argv[1:])
