@@ -31,34 +31,36 @@ RUNS = re.compile(r'^stat::number_of_executed_units:\s+(\d+)')
 BINARY = re.compile(r'^# text-sha256: ([0-9a-f]{64})')
 
 
-def binary(path):
-    """The `# text-sha256:` header of a kept log (the binary that ran it), or None."""
+def read(path):
+    """One pass over the log at `path`: (steps, stats, executions, binary). `steps` lists
+    (line, execution, cov, gain) for each coverage line from the first `INITED` (the kept
+    corpus replayed) on, `gain` where cov rose above every earlier line; `stats` the final
+    stats lines; `binary` the `# text-sha256:` header of a kept log, or None."""
+    steps, stats, last_exec, total, hash_, inited, best = [], [], 0, None, None, False, None
     with open(path, errors='replace') as f:
         for line in f:
-            m = BINARY.match(line)
-            if m:
-                return m.group(1)
-    return None
-
-
-def curve(path):
-    """(steps, executions): `steps` lists (execution, cov) where cov rose, from the line
-    `INITED` (the kept corpus replayed) on."""
-    steps, last_exec, total, inited = [], 0, None, False
-    with open(path, errors='replace') as f:
-        for line in f:
+            line = line.rstrip('\n')
             m = STEP.match(line)
             if m:
                 n, cov = int(m.group(1)), int(m.group(2))
                 last_exec = max(last_exec, n)
                 if 'INITED' in line and not inited:
-                    steps, inited = [(n, cov)], True
-                elif not steps or cov > steps[-1][1]:
-                    steps.append((n, cov))
-            m = RUNS.match(line)
-            if m:
+                    steps, inited, best = [], True, None
+                gain = best is None or cov > best
+                best = cov if gain else best
+                steps.append((line, n, cov, gain))
+            elif m := RUNS.match(line):
+                stats.append(line)
                 total = int(m.group(1))
-    return steps, total if total is not None else last_exec
+            elif m := BINARY.match(line):
+                hash_ = hash_ or m.group(1)
+    return steps, stats, total if total is not None else last_exec, hash_
+
+
+def curve(path):
+    """(steps, executions): `steps` lists (execution, cov) where cov rose."""
+    steps, _, total, _ = read(path)
+    return [(n, cov) for _, n, cov, gain in steps if gain], total
 
 
 def report(name, steps, total):
@@ -78,22 +80,9 @@ def trim(path):
     """The lines of the log at `path` that `curve` needs to give the same answer: the first
     coverage line (or `INITED`), each line where cov rose, the last coverage line, and the
     final stats."""
-    steps, stats, best = [], [], None
-    with open(path, errors='replace') as f:
-        for line in f:
-            line = line.rstrip('\n')
-            m = STEP.match(line)
-            if m:
-                cov = int(m.group(2))
-                if 'INITED' in line and not any('INITED' in k for k, _ in steps):
-                    steps, best = [], None
-                gain = best is None or cov > best
-                best = cov if gain else best
-                steps.append((line, gain))
-            elif RUNS.match(line):
-                stats.append(line)
-    kept = [line for i, (line, gain) in enumerate(steps) if gain or i == len(steps) - 1]
-    return kept + stats
+    steps, stats, _, _ = read(path)
+    last = len(steps) - 1
+    return [line for i, (line, _, _, gain) in enumerate(steps) if gain or i == last] + stats
 
 
 def main(args):
@@ -101,7 +90,7 @@ def main(args):
         for path in args[1:]:
             print('\n'.join(trim(path)))
     elif args[0] == '--chain':
-        hashes = {p: binary(p) for p in args[1:]}
+        hashes = {p: read(p)[3] for p in args[1:]}
         if len({h for h in hashes.values() if h}) > 1:
             listed = '\n'.join(f'  {h or "(no header)"}  {p}' for p, h in hashes.items())
             sys.exit(f'not one chain: the runs were made by different binaries\n{listed}')
