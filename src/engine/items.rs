@@ -141,7 +141,11 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
 /// Names of the files a run writes beside the item folders in `--out`.
 pub const RESERVED: &[&str] = &["run.json", "trace.tsv"];
 
-/// Keeps `[A-Za-z0-9._-]`, replaces the rest with `_`, never starts with `.`, at most 100 bytes.
+/// The longest item name, in bytes (the README's promise).
+pub const MAX_NAME_BYTES: usize = 100;
+
+/// Keeps `[A-Za-z0-9._-]`, replaces the rest with `_`, never starts with `.`, at most
+/// [`MAX_NAME_BYTES`].
 pub fn safe_name(stem: &str) -> String {
     let mut s: String = stem
         .chars()
@@ -156,19 +160,23 @@ pub fn safe_name(stem: &str) -> String {
     while s.starts_with('.') {
         s.replace_range(..1, "_");
     }
-    s.truncate(100);
+    s.truncate(MAX_NAME_BYTES);
     if s.is_empty() {
         s = "mesh".into();
     }
     s
 }
 
-/// Appends `-2`, `-3`, … until the name is unique ignoring case (case-insensitive file systems).
+/// Appends `-2`, `-3`, … until the name is unique ignoring case (case-insensitive file
+/// systems), cutting `base` (ASCII, from [`safe_name`]) so that the name stays within
+/// [`MAX_NAME_BYTES`].
 pub fn unique_name(base: &str, taken: &mut HashSet<String>) -> String {
     let mut name = base.to_string();
     let mut n = 2;
     while !taken.insert(name.to_ascii_lowercase()) {
-        name = format!("{base}-{n}");
+        let suffix = format!("-{n}");
+        let keep = base.len().min(MAX_NAME_BYTES - suffix.len());
+        name = format!("{}{suffix}", &base[..keep]);
         n += 1;
     }
     name
@@ -184,6 +192,11 @@ mod tests {
         assert_eq!(safe_name("a\u{7}b c"), "a_b_c");
         assert_eq!(safe_name(""), "mesh");
         assert_eq!(safe_name(&"x".repeat(300)).len(), 100);
+        let mut taken = HashSet::new();
+        let long = safe_name(&"x".repeat(300));
+        assert_eq!(unique_name(&long, &mut taken), long);
+        let second = unique_name(&long, &mut taken);
+        assert_eq!((second.len(), &second[97..]), (100, "x-2"));
         let mut taken = HashSet::new();
         assert_eq!(unique_name("cat", &mut taken), "cat");
         assert_eq!(unique_name("CAT", &mut taken), "CAT-2");

@@ -53,16 +53,22 @@ fn assert_clear_failure(o: &Output, item: &str, what: &str) {
 }
 
 fn symmetry0(out: &Path, item: &str) -> Vec<i64> {
-    std::fs::read_to_string(out.join(item).join("symmetry-0.map"))
-        .unwrap()
+    symmetry_map(out, item, 0)
+}
+
+/// The vertex map of symmetry `id` of `item` (`symmetry-<id>.map`).
+fn symmetry_map(out: &Path, item: &str, id: u64) -> Vec<i64> {
+    let path = out.join(item).join(format!("symmetry-{id}.map"));
+    std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
         .lines()
         .map(|l| l.parse().unwrap())
         .collect()
 }
 
 /// The run succeeded with the eigensolver's logged fallback to fewer eigenpairs, and wrote a
-/// valid report.
-fn assert_processed_with_fewer_modes(o: &Output, out: &Path, item: &str) {
+/// valid report of at least `min_symmetries` symmetries, each with its own valid map.
+fn assert_processed_with_fewer_modes(o: &Output, out: &Path, item: &str, min_symmetries: usize) {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{item}: {err}");
     assert!(
@@ -73,9 +79,16 @@ fn assert_processed_with_fewer_modes(o: &Output, out: &Path, item: &str) {
         serde_json::from_slice(&std::fs::read(out.join(item).join("symmetries.json")).unwrap())
             .unwrap();
     assert_eq!(json["schema"], 1);
-    for s in json["symmetries"].as_array().unwrap() {
-        let map = symmetry0(out, item);
-        let n = json["n_vertices"].as_i64().unwrap();
+    let n = json["n_vertices"].as_i64().unwrap();
+    let symmetries = json["symmetries"].as_array().unwrap();
+    assert!(
+        symmetries.len() >= min_symmetries,
+        "{item}: {} symmetries reported",
+        symmetries.len()
+    );
+    for s in symmetries {
+        let map = symmetry_map(out, item, s["id"].as_u64().unwrap());
+        assert_eq!(map.len() as i64, n, "{item}: {s}");
         assert!(map.iter().all(|&t| (-1..n).contains(&t)), "{item}: {s}");
     }
 }
@@ -88,13 +101,15 @@ fn tiny_meshes_process_and_flat_ones_fail_with_a_clear_error() {
         vec![[0, 1, 2]],
     );
     let o = run(&write(&dir, "triangle.off", &tri), &dir.join("o1"));
-    assert_processed_with_fewer_modes(&o, &dir.join("o1"), "triangle");
+    // A lone triangle has nothing to vote on: a valid, possibly empty, report.
+    assert_processed_with_fewer_modes(&o, &dir.join("o1"), "triangle", 0);
     // 42 vertices, fewer than the default k = 100 eigenpairs.
     let o = run(
         &write(&dir, "small.off", &shapes::icosphere(1)),
         &dir.join("o2"),
     );
-    assert_processed_with_fewer_modes(&o, &dir.join("o2"), "small");
+    // The icosahedral sphere has many isometries: some are found from its 42 modes.
+    assert_processed_with_fewer_modes(&o, &dir.join("o2"), "small", 1);
     // Every point on a line: every face has zero area.
     let line = Mesh::new(
         (0..30)
@@ -242,17 +257,18 @@ fn many_components_keep_the_largest_and_boundary_only_meshes_process() {
     );
     let map = symmetry0(&out, "ribbon");
     // The ribbon's isometries: the end-to-end flip (column i → n − 1 − i) and the side swap
-    // (same column). One edge wide, the two rows are not told apart, so a vertex counts when
-    // its image's column is within 3 of the flip's or of its own.
+    // (same column, other row). One edge wide, the two rows are not told apart along the
+    // flip, so a vertex counts when its image's column is within 3 of the flip's, or when it
+    // goes to the other row of its own column. The identity is neither.
     let good = (0..2 * n as usize)
         .filter(|&v| {
             let (c, t) = (v as i64 / 2, map[v]);
-            t >= 0 && ((t / 2 - (i64::from(n) - 1 - c)).abs() <= 3 || (t / 2 - c).abs() <= 3)
+            t >= 0 && ((t / 2 - (i64::from(n) - 1 - c)).abs() <= 3 || t == (v as i64 ^ 1))
         })
         .count();
     assert!(
         good as f64 >= 0.9 * f64::from(2 * n),
-        "symmetry 0 is an isometry of the ribbon on {good} of {} vertices",
+        "symmetry 0 is a non-trivial isometry of the ribbon on {good} of {} vertices",
         2 * n
     );
 }

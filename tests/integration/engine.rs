@@ -458,8 +458,8 @@ fn cycles_are_named() {
     ])"#;
     let e = plan_error(text, &[]);
     assert!(
-        e.contains(": the pipeline has a cycle: ") && e.contains("s1 -> s2")
-            || e.contains("s2 -> s1"),
+        e.contains(": the pipeline has a cycle: ")
+            && (e.contains("s1 -> s2") || e.contains("s2 -> s1")),
         "{e}"
     );
     assert!(e.ends_with("; remove one of its edges"), "{e}");

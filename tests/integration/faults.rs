@@ -6,8 +6,9 @@
 use std::path::{Path, PathBuf};
 
 use crate::support::{eigs_pipeline, item_outputs};
+use std::io::{BufRead, BufReader};
 use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// A scratch folder for test `name` with the eigs pipeline of these tests in it: `(dir, pipe)`.
 fn scratch_with_pipeline(name: &str) -> (PathBuf, PathBuf) {
@@ -50,66 +51,118 @@ fn cmd(pipe: &Path, out: &Path, cache: &Path) -> Command {
     c
 }
 
-/// A deterministic pseudo-random sequence in [0, 1) (splitmix64).
-fn uniform(state: &mut u64) -> f64 {
+/// A deterministic pseudo-random sequence (splitmix64).
+fn splitmix(state: &mut u64) -> u64 {
     *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
     let mut z = *state;
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    (z ^ (z >> 31)) as f64 / 2f64.powi(64)
+    z ^ (z >> 31)
+}
+
+/// The item of an eigensolver restart line (`stage{node=spec item=torus-120}: krylov-schur
+/// restart …`, logged while the `spec` stage runs), or `None` for any other line.
+fn restart_item(line: &str) -> Option<&str> {
+    let rest = line.split("item=").nth(1)?;
+    line.contains("krylov-schur restart")
+        .then(|| rest.split(['}', ' ']).next())
+        .flatten()
+}
+
+/// `(computed, from checkpoints)` of a finished run's summary line (`… done in 0.75s (18
+/// computed, 0 from checkpoints); …`).
+fn summary_counts(stderr: &str) -> (usize, usize) {
+    let counts = stderr
+        .lines()
+        .find_map(|l| l.split_once(" computed, ").map(|(a, b)| (a, b)))
+        .unwrap_or_else(|| panic!("no summary line:\n{stderr}"));
+    let computed = counts.0.rsplit('(').next().unwrap();
+    let hits = counts.1.split(' ').next().unwrap();
+    (computed.parse().unwrap(), hits.parse().unwrap())
 }
 
 #[test]
 fn twenty_sigkills_with_resumes_end_byte_identical_to_an_uninterrupted_run() {
     let (d, pipe) = scratch_with_pipeline("campaign");
-    let t0 = Instant::now();
     let r = cmd(&pipe, &d.join("ref"), &d.join("ref-cache"))
+        .env("RUST_LOG", "debug")
         .output()
         .unwrap();
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{err}");
     let reference = item_outputs(&d.join("ref"));
-    let full = t0.elapsed().as_secs_f64();
     assert_eq!(reference.len(), ITEMS.len(), "one eigenvalue file per item");
-    let (out, cache) = (d.join("out"), d.join("cache"));
+    // Kill points: every restart line of the uninterrupted run but each item's last, so that
+    // at least one more restart of that item's eigensolve follows: the kill lands mid-stage.
+    let lines: Vec<&str> = err.lines().filter_map(restart_item).collect();
+    let points: Vec<usize> = (0..lines.len())
+        .filter(|&i| lines[i + 1..].contains(&lines[i]))
+        .collect();
+    assert!(points.len() >= 20, "only {} kill points", points.len());
     let mut state = 7u64;
-    let mut killed = 0;
-    for _ in 0..20 {
+    for round in 0..20 {
+        // A fresh store each round, so that every round has the whole batch left to do.
+        let (out, cache) = (d.join(format!("out{round}")), d.join(format!("cache{round}")));
+        let target = points[(splitmix(&mut state) % points.len() as u64) as usize];
         let mut child = cmd(&pipe, &out, &cache)
+            .env("RUST_LOG", "debug")
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        // Anywhere in the first 45 % of an uninterrupted run's time (resumes are shorter, and
-        // the reference run may have been slowed by other tests running beside it).
-        std::thread::sleep(Duration::from_secs_f64(uniform(&mut state) * 0.45 * full));
-        if child.try_wait().unwrap().is_none() {
-            child.kill().unwrap();
-            killed += 1;
+        // The runs interleave their items differently: kill after as many restart lines as
+        // the reference had reached, at a restart line whose eigensolve is not finished.
+        let mut seen = Vec::new();
+        let mut killed_in = None;
+        let mut computed_before = 0;
+        let reader = BufReader::new(child.stderr.take().unwrap());
+        let mut lines_read = reader.lines();
+        for line in lines_read.by_ref() {
+            let line = line.unwrap();
+            computed_before += usize::from(line.ends_with(": computed"));
+            if let Some(item) = restart_item(&line) {
+                seen.push(item.to_string());
+                if seen.len() > target && !line.contains("converged=40 ") {
+                    assert!(
+                        child.try_wait().unwrap().is_none(),
+                        "round {round}: the run ended before its kill"
+                    );
+                    child.kill().unwrap();
+                    killed_in = Some(item.to_string());
+                    break;
+                }
+            }
         }
-        let o = child.wait_with_output().unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
+        let item = killed_in.unwrap_or_else(|| panic!("round {round}: no kill point reached"));
+        let rest: Vec<String> = lines_read.map_while(Result::ok).collect();
+        let status = child.wait().unwrap();
+        assert!(!status.success(), "round {round}: the killed run succeeded");
+        let killed_err = rest.join("\n");
         assert!(
-            !err.contains("invalid"),
-            "an invalid checkpoint was met:\n{err}"
+            !killed_err.contains(&format!("{item} spec: computed")),
+            "round {round}: the eigensolve of {item} finished: the kill was not mid-stage"
         );
-        assert!(!err.contains("panicked"), "{err}");
+        // The resume finishes the batch from what the killed run checkpointed.
+        let r = cmd(&pipe, &out, &cache).output().unwrap();
+        let resume_err = String::from_utf8_lossy(&r.stderr);
+        assert!(r.status.success(), "round {round}: {resume_err}");
+        for e in [&killed_err[..], &resume_err[..]] {
+            assert!(!e.contains("invalid"), "round {round}: an invalid checkpoint:\n{e}");
+            assert!(!e.contains("panicked"), "round {round}: {e}");
+        }
+        let (computed, hits) = summary_counts(&resume_err);
+        assert_eq!(computed + hits, 3 * ITEMS.len(), "round {round}: {resume_err}");
+        assert!(
+            hits >= computed_before,
+            "round {round}: {computed_before} stages were checkpointed before the kill, \
+             the resume reused {hits}"
+        );
+        assert_eq!(
+            item_outputs(&out),
+            reference,
+            "round {round}: outputs differ from the uninterrupted run"
+        );
     }
-    assert!(
-        killed >= 10,
-        "only {killed} of 20 runs were still running when killed"
-    );
-    let r = cmd(&pipe, &out, &cache).output().unwrap();
-    let err = String::from_utf8_lossy(&r.stderr);
-    assert!(r.status.success(), "{err}");
-    assert!(
-        !err.contains("invalid"),
-        "an invalid checkpoint was met:\n{err}"
-    );
-    assert_eq!(
-        item_outputs(&out),
-        reference,
-        "outputs differ from the uninterrupted run"
-    );
 }
 
 #[test]

@@ -94,7 +94,8 @@ fn hostile_file_names_stay_inside_out_and_never_collide() {
                 .all(|b| b.is_ascii_alphanumeric() || b"._-".contains(&b)),
             "unsafe name {it:?}"
         );
-        assert!(!it.starts_with('.') && it.len() <= 110, "{it:?}");
+        // The README's promise: no leading dot, at most 100 bytes.
+        assert!(!it.starts_with('.') && it.len() <= 100, "{it:?}");
         assert!(out.join(it).is_dir(), "{it} has its folder");
         assert!(!["run.json", "trace.tsv"].contains(&it.as_str()));
     }

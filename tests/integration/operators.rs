@@ -88,6 +88,7 @@ fn creature_mirror_commutes_with_the_laplacian() {
     let c = creature(0.035);
     let ops = ops(&c.mesh, true);
     let s = spectrum(&ops, 12);
+    let mut checked = 0;
     for i in 1..12 {
         // Simple eigenvalues: φ∘mirror = ±φ.
         let simple = (i == 11 || (s.evals[i + 1] - s.evals[i]) > 1e-3 * s.evals[i])
@@ -95,6 +96,7 @@ fn creature_mirror_commutes_with_the_laplacian() {
         if !simple {
             continue;
         }
+        checked += 1;
         let phi = s.evec(i);
         let dot: f64 = (0..phi.len())
             .map(|v| phi[v] * ops.mass[v] * phi[c.mirror[v] as usize])
@@ -104,6 +106,9 @@ fn creature_mirror_commutes_with_the_laplacian() {
             "pair {i}: ⟨φ, φ∘mirror⟩_M = {dot}"
         );
     }
+    // The creature has no rotational symmetry, so most of its low eigenvalues are simple:
+    // a spectrum with fewer simple ones would leave the mirror untested.
+    assert!(checked >= 8, "only {checked} of 11 eigenpairs were simple");
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! The real meshes of `../shared/data`: every one loads, its topology matches the data README,
 //! the operator and spectrum contracts hold, and eigenvalues match scipy's.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use symflow::input::load_mesh;
@@ -9,6 +10,43 @@ use symflow::stages::mesh::{CleanOptions, ReadOptions};
 use crate::operators::assert_operator_invariants;
 use crate::support::*;
 
+/// One row of the data README's per-file tables: `| `shared/data/<path>` | V | F | boundary
+/// edges / loops | non-manifold edges / vertices | dup faces | Euler V-E+F |`.
+#[derive(Debug, PartialEq)]
+struct Documented {
+    vertices: usize,
+    faces: usize,
+    boundary: (usize, usize),
+    non_manifold: (usize, usize),
+    duplicate_faces: usize,
+    euler: i64,
+}
+
+/// The documented topology of every file the data README lists, by path under the data folder.
+fn documented_topology(dir: &Path) -> BTreeMap<String, Documented> {
+    let text = std::fs::read_to_string(dir.join("README.md")).unwrap();
+    let pair = |c: &str| {
+        let (a, b) = c.split_once('/').unwrap_or_else(|| panic!("`{c}` is not `a / b`"));
+        (a.trim().parse().unwrap(), b.trim().parse().unwrap())
+    };
+    text.lines()
+        .filter_map(|l| l.strip_prefix("| `shared/data/"))
+        .map(|l| {
+            let (path, rest) = l.split_once('`').unwrap();
+            let c: Vec<&str> = rest.split('|').map(str::trim).skip(1).collect();
+            let row = Documented {
+                vertices: c[0].parse().unwrap(),
+                faces: c[1].parse().unwrap(),
+                boundary: pair(c[2]),
+                non_manifold: pair(c[3]),
+                duplicate_faces: c[4].parse().unwrap(),
+                euler: c[5].replace('−', "-").parse().unwrap(),
+            };
+            (path.to_string(), row)
+        })
+        .collect()
+}
+
 #[test]
 fn every_shared_mesh_loads_with_the_documented_topology() {
     let Some(dir) = data_dir("every_shared_mesh_loads") else {
@@ -16,38 +54,51 @@ fn every_shared_mesh_loads_with_the_documented_topology() {
     };
     let meshes = shared_meshes(&dir);
     assert!(meshes.len() >= 90, "found only {} meshes", meshes.len());
-    for path in &meshes {
+    let documented = documented_topology(&dir);
+    // Every mesh is in the README's tables and every table row is a mesh.
+    let rel: Vec<String> = meshes
+        .iter()
+        .map(|p| p.strip_prefix(&dir).unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        rel.iter().collect::<Vec<_>>(),
+        documented.keys().collect::<Vec<_>>(),
+        "the meshes on disk are the ones the data README lists"
+    );
+    for (path, key) in meshes.iter().zip(&rel) {
         let name = path.display().to_string();
         let l = load_mesh(&name, &ReadOptions::default(), &CleanOptions::default())
             .unwrap_or_else(|e| panic!("{e}"));
         let r = &l.report;
-        let stem = path.file_stem().unwrap().to_string_lossy();
-        let folder = path
-            .parent()
-            .unwrap()
-            .parent()
-            .unwrap()
-            .file_name()
-            .unwrap()
-            .to_string_lossy();
-        // Boundary loops as listed in the data README (tosca_hires); SCAPE's single
-        // non-manifold vertex; everything else closed except the face.
-        let loops = match (&*folder, &stem[..]) {
-            ("tosca_hires", s) if s.starts_with("cat") || s.starts_with("dog") => 2,
-            ("tosca_hires", s) if s.starts_with("michael") => 4,
-            ("tosca_hires", s) if s.starts_with("victoria") => 3,
-            _ => r.boundary_loops,
+        let got = Documented {
+            vertices: r.source_vertices,
+            faces: r.source_faces,
+            boundary: (r.boundary_edges, r.boundary_loops),
+            non_manifold: (r.non_manifold_edges, r.non_manifold_vertices),
+            duplicate_faces: r.duplicate_faces,
+            euler: r.euler_characteristic,
         };
-        assert_eq!(r.boundary_loops, loops, "{name}");
-        if folder == "scape" {
-            assert_eq!(r.non_manifold_vertices, 1, "{name}");
-        }
-        if folder == "tosca_5k" || folder == "faust_5k" || folder == "shrec07_watertight" {
+        let want = &documented[key];
+        // The README counts the file as it is; loading drops duplicate faces first, which
+        // changes the boundary, the non-manifold counts and the Euler characteristic of
+        // such a file (the camel poses).
+        if want.duplicate_faces > 0 {
             assert_eq!(
-                (r.boundary_loops, r.non_manifold_edges, r.duplicate_faces),
-                (0, 0, 0),
+                (got.vertices, got.faces, got.duplicate_faces),
+                (want.vertices, want.faces, want.duplicate_faces),
                 "{name}"
             );
+        } else if want.non_manifold.0 > 0 {
+            // Beside a non-manifold edge our fan count also names the edge's ends, which the
+            // README's count of vertices (bowties only) leaves out.
+            assert_eq!(got.non_manifold.0, want.non_manifold.0, "{name}");
+            let got = Documented {
+                non_manifold: want.non_manifold,
+                ..got
+            };
+            assert_eq!(&got, want, "{name}");
+        } else {
+            assert_eq!(&got, want, "{name}");
         }
         assert_eq!(r.components, 1, "{name}");
         assert_eq!(
