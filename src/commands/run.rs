@@ -44,7 +44,7 @@ pub struct PipelineArgs {
     #[arg(long)]
     pub jobs: Option<usize>,
     /// Memory budget for the items in flight (e.g. 8G): items wait while their estimated
-    /// peaks (about 5.5 KiB per vertex for the default pipeline) would exceed it.
+    /// peaks (about 8 KiB per vertex plus 56 MiB for the default pipeline) would exceed it.
     #[arg(long, value_parser = super::cache::parse_size, value_name = "SIZE")]
     pub max_memory: Option<u64>,
     /// A run profile (RON), see configs/.

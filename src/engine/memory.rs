@@ -1,16 +1,19 @@
 //! Memory admission: an estimate of an item's peak memory from its mesh size, so that
 //! `--max-memory` can hold items back instead of running the machine out of memory.
 //!
-//! The model is the default pipeline's (k = 100) measured peak resident memory: 331 MB at
-//! 52 565 vertices (tosca_hires/michael0, `trace.tsv`), about 5.5 KiB per vertex above the base, dominated
-//! by the eigensolver's factor and Krylov basis, the biharmonic embedding `(n, k)` and the
-//! ZoomOut blocks; plus a 48 MiB base. It scales with k, so a pipeline with a much larger k
-//! needs a proportionally smaller `--max-memory` margin.
+//! The model is the default pipeline's (k = 100) peak resident memory, `BASE_BYTES +
+//! n_verts · BYTES_PER_VERTEX`, fitted (minimax of the ratio) to the peaks `trace.tsv`
+//! records for 8 meshes of 5 k to 53 k vertices (built-in creatures, spheres, a torus, a
+//! capsule, FAUST tr_reg_000, TOSCA michael0) at `--threads 1` and `2`: the estimate is
+//! within 0.80–1.26 of every measured peak. Per vertex it is dominated by the eigensolver's
+//! factor and Krylov basis, the biharmonic embedding `(n, k)` and the functional-map stage,
+//! whose working set grows with the number of global maps in flight (one per thread), which
+//! is most of the spread. It scales with k, so a pipeline with a much larger k needs a
+//! proportionally smaller `--max-memory` margin.
 //!
-//! Per stage (michael0's process RSS after each node, `trace.tsv`): load 23 MB, laplacian
-//! +32, eigs +186, wks +48, fmap +42, the rest under 1 MB. An item's stages run one after
-//! another and keep their artifacts, so the item's estimate is the sum, which is what
-//! admission reserves.
+//! `tests/integration/memory.rs` runs the default pipeline and bounds this estimate against
+//! the measured peak both ways. An item's stages run one after another and keep their
+//! artifacts, so the peak is the item's last stage's, which is what admission reserves.
 
 use symflow_stages::mesh::peek_counts;
 use symflow_stages::shapes::builtin;
@@ -18,10 +21,10 @@ use symflow_stages::stage::ItemSource;
 
 use super::exec::Item;
 
-/// Bytes per vertex of the default pipeline's peak.
-pub const BYTES_PER_VERTEX: u64 = 5632;
-/// Bytes of the process before any item.
-pub const BASE_BYTES: u64 = 48 << 20;
+/// Bytes per vertex of the default pipeline's peak (fitted, see the module doc).
+pub const BYTES_PER_VERTEX: u64 = 8 << 10;
+/// Bytes of the process and an item's fixed costs (fitted, see the module doc).
+pub const BASE_BYTES: u64 = 56 << 20;
 
 /// Estimated peak bytes of one item with `n_verts` vertices.
 pub fn estimate_bytes(n_verts: u64) -> u64 {
@@ -43,15 +46,4 @@ pub fn estimates(items: &[Item]) -> Vec<u64> {
         .iter()
         .map(|i| estimate_bytes(item_vertices(i).unwrap_or(0)))
         .collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_model_matches_the_measured_peak() {
-        let mb = estimate_bytes(52_565) as f64 / 1e6;
-        assert!((mb - 331.0).abs() < 0.15 * 331.0, "{mb} MB");
-    }
 }

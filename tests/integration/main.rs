@@ -10,6 +10,7 @@ mod export;
 mod faults;
 mod hardening;
 mod loaders;
+mod memory;
 mod mutation;
 mod operators;
 mod partial;
