@@ -11,6 +11,7 @@ pub mod profile;
 pub mod progress;
 pub mod rss;
 pub mod store;
+pub mod usage;
 
 pub use symflow_stages as stages;
 

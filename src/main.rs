@@ -226,7 +226,7 @@ fn main() {
             std::process::exit(exit::OK);
         }
         eprintln!("symflow: error: {e:#}");
-        let usage = e.downcast_ref::<run::PlanUsage>().is_some();
+        let usage = e.downcast_ref::<symflow::usage::PlanUsage>().is_some();
         std::process::exit(if usage { exit::USAGE } else { exit::FAILURE });
     }
 }

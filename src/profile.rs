@@ -53,7 +53,7 @@ impl Profile {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read profile {}", path.display()))?;
         Self::parse(&path.display().to_string(), &text)
-            .map_err(|e| anyhow::anyhow!(crate::commands::run::PlanUsage(e)))
+            .map_err(|e| anyhow::anyhow!(crate::usage::PlanUsage(e)))
     }
 
     /// Parses a profile's text; the error is `name:line:col: what`. Never panics on hostile

@@ -40,7 +40,7 @@ pub struct ExportArgs {
 }
 
 fn usage(msg: String) -> anyhow::Error {
-    anyhow::anyhow!(crate::commands::run::PlanUsage(msg))
+    anyhow::anyhow!(crate::usage::PlanUsage(msg))
 }
 
 /// Runs `symflow export`.

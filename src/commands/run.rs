@@ -15,6 +15,7 @@ use crate::engine::plan::{plan, split_struct, Override, Plan};
 use crate::engine::spec::Source;
 use crate::profile::Profile;
 use crate::store::{node_key, Miss, Record, Store};
+use crate::usage::PlanUsage;
 
 /// The default pipeline, embedded so that `symflow run` works from any folder.
 pub const DEFAULT_PIPELINE: &str = include_str!("../../pipelines/symmetry.ron");
@@ -84,18 +85,6 @@ pub fn load_plan(pipeline: &str, set: &[String], workers: usize) -> anyhow::Resu
         .map_err(|e| anyhow::anyhow!(PlanUsage(e)))?;
     plan(source, &overrides, workers).map_err(|e| anyhow::anyhow!(PlanUsage(e.to_string())))
 }
-
-/// A usage error (exit code 2).
-#[derive(Debug)]
-pub struct PlanUsage(pub String);
-
-impl std::fmt::Display for PlanUsage {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for PlanUsage {}
 
 fn status_word(s: &Status) -> &'static str {
     match s {

@@ -4,6 +4,8 @@
 mod candidates;
 mod group;
 mod seeded;
+mod types;
 
 pub use candidates::{candidate_pairs, support, CandidatePair, Criteria};
-pub use group::{vote, PartialGrouping, VoteError, VoteGroup, VoteOptions, Votes};
+pub use group::vote;
+pub use types::{PartialGrouping, VoteError, VoteGroup, VoteOptions, Votes};

@@ -10,7 +10,7 @@
 //! and joins when it keeps them for `consistency` of the pairs and its signature is alike.
 //! Growth stops by itself where the two parts stop being isometric.
 
-use super::group::{VoteGroup, VoteOptions};
+use super::types::{VoteGroup, VoteOptions};
 use crate::descriptors::{relative_l1, Descriptor};
 
 /// What every seed shares. Distances are absolute (biharmonic units).
