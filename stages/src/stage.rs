@@ -169,6 +169,13 @@ pub enum StageError {
     Cancelled,
 }
 
+impl StageError {
+    /// A numerics error, from any error's message (`.map_err(StageError::numerics)`).
+    pub fn numerics(e: impl fmt::Display) -> Self {
+        Self::Numerics(e.to_string())
+    }
+}
+
 /// What a running stage may see of the engine: which item, and whether to stop.
 pub struct StageCtx<'a> {
     /// The item's name.

@@ -6,6 +6,8 @@
 //! under 0.25: teddy 162 fails), the test pins the level reached today so it cannot regress,
 //! and says so.
 
+use crate::support::{json_vec, succeed, symflow};
+
 use std::path::{Path, PathBuf};
 
 use symflow::eval::{ground_truth_beside, score_map, Score, ScoreOptions};
@@ -68,6 +70,15 @@ fn scores(data: &Path, folder: &str, filter: impl Fn(&Path) -> bool) -> Vec<(Str
 
 fn mean_of(s: &[(String, Score)]) -> f64 {
     s.iter().map(|(_, s)| s.mean).sum::<f64>() / s.len() as f64
+}
+
+/// The scores of the meshes in `folder` and their failures, with a line on stderr.
+fn scored_with_failures(data: &Path, folder: &str) -> (Vec<(String, Score)>, Vec<String>) {
+    let s = scores(data, folder, |_| true);
+    let f = failures(&s);
+    let (n, pass) = (s.len(), s.len() - f.len());
+    eprintln!("{folder}: {pass} of {n} meshes ≥ 99% under 0.25; below: {f:?}");
+    (s, f)
 }
 
 fn failures(s: &[(String, Score)]) -> Vec<String> {
@@ -136,24 +147,18 @@ fn scape_every_pose_mapped_to_the_right_side() {
 }
 
 #[test]
-fn shrec07_reflection_classes_mostly_mapped() {
+fn shrec07_reflection_classes_mapped_but_teddy_162() {
     let Some(data) = data_dir("shrec07 accuracy") else {
         return;
     };
     // Octopus (7) and table (8) have rotation orbits only: no reflection pairs to score.
-    let s = scores(&data, "shrec07_watertight/meshes", |_| true);
-    let f = failures(&s);
-    eprintln!(
-        "shrec07: {} of {} meshes ≥ 99% under 0.25; below: {f:?}",
-        s.len() - f.len(),
-        s.len()
-    );
-    // Target: every mesh. Pinned at the level reached.
+    let (s, f) = scored_with_failures(&data, "shrec07_watertight/meshes");
+    // Target: every mesh. Teddy 162 is the one known failure (two plausible reflections;
+    // issue 29): any other failure fails here.
+    assert!(s.len() >= 25, "only {} meshes scored", s.len());
     assert!(
-        s.len() - f.len() >= 20,
-        "only {} of {} meshes pass: {f:?}",
-        s.len() - f.len(),
-        s.len()
+        f.iter().all(|n| n.starts_with("162 ")),
+        "meshes under 99% besides 162: {f:?}"
     );
 }
 
@@ -217,13 +222,8 @@ fn tosca_hires_landmarks_mapped_to_the_right_side() {
     let Some(data) = data_dir("tosca_hires accuracy") else {
         return;
     };
-    let s = scores(&data, "tosca_hires/meshes", |_| true);
-    let f = failures(&s);
-    eprintln!(
-        "tosca_hires: {} of {} meshes ≥ 99% under 0.25; below: {f:?}",
-        s.len() - f.len(),
-        s.len()
-    );
+    let (s, f) = scored_with_failures(&data, "tosca_hires/meshes");
+    assert_eq!(s.len(), 14, "every tosca_hires mesh is scored");
     // Target: every mesh.
     assert!(f.is_empty(), "meshes under 99%: {f:?}");
 }
@@ -245,29 +245,19 @@ fn eval_finds_every_ground_truth_format_of_the_shared_data() {
     ];
     let out = std::env::temp_dir().join(format!("symflow-eval-shared-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_symflow"))
-        .args(["--threads", "2", "run", "default"])
-        .args(meshes.iter().map(|m| data.join(m)))
-        .arg("--out")
-        .arg(&out)
-        .args(["--no-cache", "-q"])
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    succeed(
+        symflow()
+            .args(["--threads", "2", "run", "default"])
+            .args(meshes.iter().map(|m| data.join(m)))
+            .arg("--out")
+            .arg(&out)
+            .args(["--no-cache", "-q"]),
     );
-    let ev = std::process::Command::new(env!("CARGO_BIN_EXE_symflow"))
-        .args(["--threads", "2", "eval"])
-        .arg(&out)
-        .args(["--format", "json"])
-        .output()
-        .unwrap();
-    assert!(
-        ev.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ev.stderr)
+    let ev = succeed(
+        symflow()
+            .args(["--threads", "2", "eval"])
+            .arg(&out)
+            .args(["--format", "json"]),
     );
     let j: serde_json::Value = serde_json::from_slice(&ev.stdout).unwrap();
     let items = j["items"].as_array().unwrap();
@@ -288,12 +278,7 @@ fn eval_finds_every_ground_truth_format_of_the_shared_data() {
             );
         }
     }
-    let datasets: Vec<&str> = j["datasets"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|d| d["dataset"].as_str().unwrap())
-        .collect();
+    let datasets: Vec<&str> = json_vec(&j["datasets"], |d| d["dataset"].as_str());
     assert_eq!(
         datasets,
         [

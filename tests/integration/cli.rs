@@ -1,32 +1,23 @@
 //! The `symflow` binary: stdout data, stderr logs, exit codes.
 
-use std::process::Command;
-
-fn symflow() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_symflow"))
-}
+use crate::support::{json_vec, succeed, symflow};
 
 #[test]
 fn eigs_prints_k_eigenvalues_and_writes_npy() {
     let dir = std::env::temp_dir().join(format!("symflow-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let npy = dir.join("phi.npy");
-    let out = symflow()
-        .args([
-            "eigs",
-            "builtin:icosphere:3",
-            "-k",
-            "16",
-            "--no-normalize-area",
-            "--vectors",
-        ])
-        .arg(&npy)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = succeed(
+        symflow()
+            .args([
+                "eigs",
+                "builtin:icosphere:3",
+                "-k",
+                "16",
+                "--no-normalize-area",
+                "--vectors",
+            ])
+            .arg(&npy),
     );
     let evals: Vec<f64> = String::from_utf8(out.stdout)
         .unwrap()
@@ -94,27 +85,22 @@ fn a_reader_that_closes_the_pipe_early_is_not_an_error() {
 #[test]
 fn bench_eigs_keeps_the_fastest_of_its_repeats() {
     let json = std::env::temp_dir().join(format!("symflow-bench-{}.jsonl", std::process::id()));
-    let out = symflow()
-        .args([
-            "bench",
-            "eigs",
-            "builtin:icosphere:3",
-            "--k",
-            "10",
-            "20",
-            "--repeat",
-            "3",
-            "--threads",
-            "1",
-            "--json",
-        ])
-        .arg(&json)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = succeed(
+        symflow()
+            .args([
+                "bench",
+                "eigs",
+                "builtin:icosphere:3",
+                "--k",
+                "10",
+                "20",
+                "--repeat",
+                "3",
+                "--threads",
+                "1",
+                "--json",
+            ])
+            .arg(&json),
     );
     let stdout = String::from_utf8(out.stdout).unwrap();
     assert!(
@@ -135,12 +121,7 @@ fn bench_eigs_keeps_the_fastest_of_its_repeats() {
     assert_eq!(rows.len(), 2);
     for (row, k) in rows.iter().zip([10, 20]) {
         assert_eq!(row["k"], k);
-        let times: Vec<f64> = row["eigs_s_per_repeat"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|t| t.as_f64().unwrap())
-            .collect();
+        let times: Vec<f64> = json_vec(&row["eigs_s_per_repeat"], |t| t.as_f64());
         assert_eq!(times.len(), 3);
         let best = times.iter().copied().fold(f64::INFINITY, f64::min);
         assert!((row["eigs_s"].as_f64().unwrap() - best).abs() < 1e-12);

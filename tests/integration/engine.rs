@@ -3,14 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::support::{eigs_pipeline, item_outputs};
+use crate::support::{eigs_pipeline, item_outputs, json_vec, run_cmd, succeed, symflow};
 use std::process::{Command, Output};
-
-pub(crate) fn symflow() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_symflow"));
-    c.env_remove("RUST_LOG");
-    c
-}
 
 fn scratch(name: &str) -> PathBuf {
     crate::support::scratch("engine", name)
@@ -29,15 +23,8 @@ const ITEMS: &[&str] = &[
 ];
 
 pub(crate) fn run(pipe: &Path, out: &Path, cache: &Path, extra: &[&str]) -> Output {
-    let mut c = symflow();
-    c.arg("run")
-        .arg(pipe)
-        .args(ITEMS)
-        .arg("--out")
-        .arg(out)
-        .arg("--cache")
-        .arg(cache)
-        .args(extra);
+    let mut c = run_cmd(pipe, ITEMS, out, cache);
+    c.args(extra);
     c.output().unwrap()
 }
 
@@ -147,12 +134,19 @@ fn checkpoints(cache: &Path, kind: &str) -> Vec<PathBuf> {
     v
 }
 
+/// The eigs pipeline (k = 12) written into `d`, run once over the items into `d/o1` with
+/// the cache `d/cache`: `(pipeline, cache)`.
+fn after_first_run(d: &Path) -> (PathBuf, PathBuf) {
+    let pipe = write(d, "p.ron", &eigs_pipeline(12));
+    let cache = d.join("cache");
+    assert!(run(&pipe, &d.join("o1"), &cache, &[]).status.success());
+    (pipe, cache)
+}
+
 #[test]
 fn corrupt_checkpoints_are_recomputed_with_a_warning() {
     let d = scratch("corrupt");
-    let pipe = write(&d, "p.ron", &eigs_pipeline(12));
-    let cache = d.join("cache");
-    assert!(run(&pipe, &d.join("o1"), &cache, &[]).status.success());
+    let (pipe, cache) = after_first_run(&d);
     let files = checkpoints(&cache, "eigs");
     assert_eq!(files.len(), 3);
     // Truncate one, flip a byte in another.
@@ -165,11 +159,12 @@ fn corrupt_checkpoints_are_recomputed_with_a_warning() {
     let r = run(&pipe, &d.join("o2"), &cache, &[]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let stderr = String::from_utf8_lossy(&r.stderr);
-    assert!(
-        stderr.contains("is invalid (payload is")
-            && stderr.contains("is invalid (payload checksum mismatch)"),
-        "{stderr}"
-    );
+    for miss in [
+        "is invalid (payload is",
+        "is invalid (payload checksum mismatch)",
+    ] {
+        assert!(stderr.contains(miss), "no `{miss}`: {stderr}");
+    }
     let s = statuses(&d.join("o2"));
     assert_eq!(
         (count(&s, "spec", "computed"), count(&s, "spec", "cached")),
@@ -179,31 +174,29 @@ fn corrupt_checkpoints_are_recomputed_with_a_warning() {
     assert_eq!(item_outputs(&d.join("o1")), item_outputs(&d.join("o2")));
 }
 
+/// Items whose 60-eigenpair solves take long enough to be interrupted between them.
+const SLOW_ITEMS: &[&str] = &[
+    "builtin:icosphere:4",
+    "builtin:icosphere:5",
+    "builtin:torus:120",
+    "builtin:capsule:96",
+    "builtin:torus:140",
+    "builtin:icosphere:3",
+];
+
+/// A scratch folder with the eigs pipeline at k = 60: `(dir, pipeline, out, cache)`.
+fn slow_batch(name: &str) -> (PathBuf, PathBuf, PathBuf, PathBuf) {
+    let d = scratch(name);
+    let pipe = write(&d, "p.ron", &eigs_pipeline(60));
+    let (out, cache) = (d.join("o"), d.join("cache"));
+    (d, pipe, out, cache)
+}
+
 #[test]
 fn sigkill_mid_batch_then_rerun_finishes_without_recomputing_finished_items() {
-    let d = scratch("kill");
-    let pipe = write(
-        &d,
-        "p.ron",
-        &eigs_pipeline(12).replace("(k: 12)", "(k: 60)"),
-    );
-    let (out, cache) = (d.join("o"), d.join("cache"));
-    let items = [
-        "builtin:icosphere:4",
-        "builtin:icosphere:5",
-        "builtin:torus:120",
-        "builtin:capsule:96",
-        "builtin:torus:140",
-        "builtin:icosphere:3",
-    ];
-    let mut child = symflow()
-        .arg("run")
-        .arg(&pipe)
-        .args(items)
-        .arg("--out")
-        .arg(&out)
-        .arg("--cache")
-        .arg(&cache)
+    let (_d, pipe, out, cache) = slow_batch("kill");
+    let items = SLOW_ITEMS;
+    let mut child = run_cmd(&pipe, items, &out, &cache)
         .args(["--jobs", "1", "--threads", "1"])
         .spawn()
         .unwrap();
@@ -233,17 +226,7 @@ fn sigkill_mid_batch_then_rerun_finishes_without_recomputing_finished_items() {
         !finished.is_empty() && finished.len() < items.len(),
         "{before:?}"
     );
-    let r = symflow()
-        .arg("run")
-        .arg(&pipe)
-        .args(items)
-        .arg("--out")
-        .arg(&out)
-        .arg("--cache")
-        .arg(&cache)
-        .output()
-        .unwrap();
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    succeed(&mut run_cmd(&pipe, items, &out, &cache));
     let after = statuses(&out);
     for item in &finished {
         for node in ["mesh", "ops", "spec"] {
@@ -292,14 +275,7 @@ fn two_processes_share_one_cache() {
     let pipe = write(&d, "p.ron", &eigs_pipeline(12));
     let cache = d.join("cache");
     let spawn = |out: &Path| {
-        symflow()
-            .arg("run")
-            .arg(&pipe)
-            .args(ITEMS)
-            .arg("--out")
-            .arg(out)
-            .arg("--cache")
-            .arg(&cache)
+        run_cmd(&pipe, ITEMS, out, &cache)
             .stderr(std::process::Stdio::piped())
             .spawn()
             .unwrap()
@@ -515,9 +491,7 @@ fn an_input_given_twice_is_an_error_not_the_last_one_kept() {
 #[test]
 fn cache_ls_rm_and_gc_trim_the_store() {
     let d = scratch("cachecmd");
-    let pipe = write(&d, "p.ron", &eigs_pipeline(12));
-    let cache = d.join("cache");
-    assert!(run(&pipe, &d.join("o1"), &cache, &[]).status.success());
+    let (pipe, cache) = after_first_run(&d);
     let cmd = |args: &[&str]| {
         symflow()
             .arg("cache")
@@ -568,26 +542,20 @@ fn folders_and_list_files_expand_in_a_deterministic_order_with_unique_safe_names
         "batch.txt",
         "# a list file\nmeshes/b.off\nbuiltin:icosphere:1\n",
     );
-    let r = symflow()
-        .arg("run")
-        .arg(&pipe)
-        .arg(&meshes)
-        .arg(&list)
-        .arg("--out")
-        .arg(d.join("o"))
-        .arg("--cache")
-        .arg(d.join("c"))
-        .output()
-        .unwrap();
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    succeed(
+        symflow()
+            .arg("run")
+            .arg(&pipe)
+            .arg(&meshes)
+            .arg(&list)
+            .arg("--out")
+            .arg(d.join("o"))
+            .arg("--cache")
+            .arg(d.join("c")),
+    );
     let v: serde_json::Value =
         serde_json::from_slice(&std::fs::read(d.join("o/run.json")).unwrap()).unwrap();
-    let names: Vec<&str> = v["items"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|i| i["item"].as_str().unwrap())
-        .collect();
+    let names: Vec<&str> = json_vec(&v["items"], |i| i["item"].as_str());
     assert_eq!(names, ["b", "B-2", "a", "b-3", "icosphere-1"]);
     for n in names {
         assert!(
@@ -602,28 +570,9 @@ fn folders_and_list_files_expand_in_a_deterministic_order_with_unique_safe_names
 
 #[test]
 fn ctrl_c_stops_admitting_items_and_a_rerun_completes() {
-    let d = scratch("sigint");
-    let pipe = write(
-        &d,
-        "p.ron",
-        &eigs_pipeline(12).replace("(k: 12)", "(k: 60)"),
-    );
-    let (out, cache) = (d.join("o"), d.join("cache"));
-    let items = [
-        "builtin:icosphere:4",
-        "builtin:icosphere:5",
-        "builtin:torus:120",
-        "builtin:capsule:96",
-        "builtin:torus:140",
-    ];
-    let child = symflow()
-        .arg("run")
-        .arg(&pipe)
-        .args(items)
-        .arg("--out")
-        .arg(&out)
-        .arg("--cache")
-        .arg(&cache)
+    let (_d, pipe, out, cache) = slow_batch("sigint");
+    let items = &SLOW_ITEMS[..5];
+    let child = run_cmd(&pipe, items, &out, &cache)
         .args(["--jobs", "1", "--threads", "1"])
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -650,17 +599,7 @@ fn ctrl_c_stops_admitting_items_and_a_rerun_completes() {
         count(&s, "spec", "cancelled") >= 1,
         "items were still admitted after Ctrl-C: {s:?}"
     );
-    let r = symflow()
-        .arg("run")
-        .arg(&pipe)
-        .args(items)
-        .arg("--out")
-        .arg(&out)
-        .arg("--cache")
-        .arg(&cache)
-        .output()
-        .unwrap();
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    succeed(&mut run_cmd(&pipe, items, &out, &cache));
     assert_eq!(count(&statuses(&out), "spec", "cancelled"), 0);
 }
 

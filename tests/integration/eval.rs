@@ -3,6 +3,10 @@
 //! the heat method against exact distances, and an end-to-end run whose mesh cleaning
 //! renumbers vertices.
 
+use crate::support::json_vec;
+
+use crate::support::succeed;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -57,17 +61,12 @@ fn fake_run(run: &Path, item: &str, source: &Path, maps: &[Vec<i32>]) {
 }
 
 fn eval_json(run: &Path, extra: &[&str]) -> serde_json::Value {
-    let out = Command::new(env!("CARGO_BIN_EXE_symflow"))
-        .args(["--threads", "2", "eval"])
-        .arg(run)
-        .args(["--format", "json"])
-        .args(extra)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "eval failed: {}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = succeed(
+        Command::new(env!("CARGO_BIN_EXE_symflow"))
+            .args(["--threads", "2", "eval"])
+            .arg(run)
+            .args(["--format", "json"])
+            .args(extra),
     );
     serde_json::from_slice(&out.stdout).unwrap()
 }
@@ -137,12 +136,7 @@ fn eval_scores_identity_mirror_and_shifted_maps_on_a_flat_patch() {
         "shifted: median {med}, want {want}"
     );
     // The cumulative curve is monotone and ends at the fraction under 0.25.
-    let curve: Vec<f64> = shifted["under"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| p[1].as_f64().unwrap())
-        .collect();
+    let curve: Vec<f64> = json_vec(&shifted["under"], |p| p[1].as_f64());
     assert_eq!(curve.len(), 26);
     assert!(curve.windows(2).all(|w| w[0] <= w[1]));
     assert!(curve[5] < 0.2 && curve[10] == 1.0, "curve {curve:?}");
@@ -238,12 +232,7 @@ fn rotation_orbits_count_landmarks_sent_to_another_member() {
         );
         // The reflection a → −a fixes the tips at a = 0 and a = m·s/2; the in-between points
         // (a = k·s + s/2) have no fixed member.
-        let per: Vec<u64> = o["per_symmetry"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_u64().unwrap())
-            .collect();
+        let per: Vec<u64> = json_vec(&o["per_symmetry"], |x| x.as_u64());
         assert_eq!(per, vec![0, total - 2, total], "{m}-fold: {o}");
         assert_eq!(o["by_any"], total);
     }

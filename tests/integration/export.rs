@@ -1,7 +1,12 @@
 //! `symflow export`: artifacts of a run written from their checkpoints (.txt, .json, .npy).
 
-use crate::engine::{run, symflow, write};
+use crate::support::json_vec;
+
+use crate::support::succeed;
+
+use crate::engine::{run, write};
 use crate::support::eigs_pipeline;
+use crate::support::symflow;
 
 fn scratch(name: &str) -> std::path::PathBuf {
     crate::support::scratch("export", name)
@@ -105,15 +110,14 @@ fn read_npy(bytes: &[u8]) -> ((usize, usize), bool, Vec<f64>) {
 fn export_writes_the_detection_artifacts() {
     let d = scratch("export-detect");
     let (out, cache) = (d.join("o"), d.join("c"));
-    let r = symflow()
-        .args(["run", "default", "builtin:creature:0.035", "--out"])
-        .arg(&out)
-        .arg("--cache")
-        .arg(&cache)
-        .arg("-q")
-        .output()
-        .unwrap();
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    succeed(
+        symflow()
+            .args(["run", "default", "builtin:creature:0.035", "--out"])
+            .arg(&out)
+            .arg("--cache")
+            .arg(&cache)
+            .arg("-q"),
+    );
     let item = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -121,21 +125,29 @@ fn export_writes_the_detection_artifacts() {
         .unwrap();
     let name = item.file_name().unwrap().to_str().unwrap().to_string();
     let export = |args: &[&str]| {
-        let r = symflow()
-            .arg("export")
-            .arg(&out)
-            .args(["--item", &name])
-            .args(args)
-            .arg("--cache")
-            .arg(&cache)
-            .output()
-            .unwrap();
-        assert!(
-            r.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&r.stderr)
+        let r = succeed(
+            symflow()
+                .arg("export")
+                .arg(&out)
+                .args(["--item", &name])
+                .args(args)
+                .arg("--cache")
+                .arg(&cache),
         );
         r.stdout
+    };
+    // A node's artifact as an `.npy` file: `((rows, cols), fortran order, values)`.
+    let export_npy = |node: &str| {
+        let path = d.join(format!("{node}.npy"));
+        export(&[
+            "--node",
+            node,
+            "--format",
+            "npy",
+            "--output",
+            path.to_str().unwrap(),
+        ]);
+        read_npy(&std::fs::read(&path).unwrap())
     };
     let report: serde_json::Value =
         serde_json::from_slice(&std::fs::read(item.join("symmetries.json")).unwrap()).unwrap();
@@ -150,12 +162,7 @@ fn export_writes_the_detection_artifacts() {
     assert!(samples.iter().all(|&v| (v as usize) < n));
     let votes: serde_json::Value =
         serde_json::from_slice(&export(&["--node", "vote", "--format", "json"])).unwrap();
-    let voted: Vec<u64> = votes["samples"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_u64().unwrap())
-        .collect();
+    let voted: Vec<u64> = json_vec(&votes["samples"], |v| v.as_u64());
     assert_eq!(voted, samples);
     assert!(!votes["candidates"].as_array().unwrap().is_empty());
     // Every pair of the main symmetry is a voted pair of samples.
@@ -176,16 +183,7 @@ fn export_writes_the_detection_artifacts() {
     // The embedding as a row-major (n_verts, dim) matrix: its rows give the biharmonic
     // distances, and the farthest-point samples span the diameter it reports (an estimate,
     // within a few percent).
-    let npy = d.join("bdm.npy");
-    export(&[
-        "--node",
-        "bdm",
-        "--format",
-        "npy",
-        "--output",
-        npy.to_str().unwrap(),
-    ]);
-    let ((rows, dim), fortran, coords) = read_npy(&std::fs::read(&npy).unwrap());
+    let ((rows, dim), fortran, coords) = export_npy("bdm");
     assert_eq!(rows, n);
     assert!(!fortran && coords.len() == n * dim && dim > 0);
     let emb: serde_json::Value =
@@ -210,16 +208,7 @@ fn export_writes_the_detection_artifacts() {
         (longest / diameter - 1.0).abs() < 0.05,
         "longest sample distance {longest}, diameter {diameter}"
     );
-    let wks = d.join("wks.npy");
-    export(&[
-        "--node",
-        "wks",
-        "--format",
-        "npy",
-        "--output",
-        wks.to_str().unwrap(),
-    ]);
-    let ((rows, energies), _, values) = read_npy(&std::fs::read(&wks).unwrap());
+    let ((rows, energies), _, values) = export_npy("wks");
     assert_eq!((rows, energies), (n, 100));
     assert!(values.iter().all(|v| v.is_finite() && *v >= 0.0));
     let characterized: serde_json::Value =

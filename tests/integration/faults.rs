@@ -3,9 +3,11 @@
 //! unusable cache folder, a full disk (a file-size limit), checkpoints of another store
 //! format, and stale temp files of killed writes.
 
+use crate::support::succeed;
+
 use std::path::{Path, PathBuf};
 
-use crate::support::{eigs_pipeline, item_outputs};
+use crate::support::{eigs_pipeline, item_outputs, run_cmd};
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
@@ -38,16 +40,8 @@ const ITEMS: &[&str] = &[
 ];
 
 fn cmd(pipe: &Path, out: &Path, cache: &Path) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_symflow"));
-    c.env_remove("RUST_LOG")
-        .args(["--threads", "1", "run"])
-        .arg(pipe)
-        .args(ITEMS)
-        .arg("--out")
-        .arg(out)
-        .arg("--cache")
-        .arg(cache)
-        .args(["--jobs", "2"]);
+    let mut c = run_cmd(pipe, ITEMS, out, cache);
+    c.args(["--threads", "1", "--jobs", "2"]);
     c
 }
 
@@ -74,7 +68,7 @@ fn restart_item(line: &str) -> Option<&str> {
 fn summary_counts(stderr: &str) -> (usize, usize) {
     let counts = stderr
         .lines()
-        .find_map(|l| l.split_once(" computed, ").map(|(a, b)| (a, b)))
+        .find_map(|l| l.split_once(" computed, "))
         .unwrap_or_else(|| panic!("no summary line:\n{stderr}"));
     let computed = counts.0.rsplit('(').next().unwrap();
     let hits = counts.1.split(' ').next().unwrap();
@@ -102,7 +96,10 @@ fn twenty_sigkills_with_resumes_end_byte_identical_to_an_uninterrupted_run() {
     let mut state = 7u64;
     for round in 0..20 {
         // A fresh store each round, so that every round has the whole batch left to do.
-        let (out, cache) = (d.join(format!("out{round}")), d.join(format!("cache{round}")));
+        let (out, cache) = (
+            d.join(format!("out{round}")),
+            d.join(format!("cache{round}")),
+        );
         let target = points[(splitmix(&mut state) % points.len() as u64) as usize];
         let mut child = cmd(&pipe, &out, &cache)
             .env("RUST_LOG", "debug")
@@ -147,11 +144,18 @@ fn twenty_sigkills_with_resumes_end_byte_identical_to_an_uninterrupted_run() {
         let resume_err = String::from_utf8_lossy(&r.stderr);
         assert!(r.status.success(), "round {round}: {resume_err}");
         for e in [&killed_err[..], &resume_err[..]] {
-            assert!(!e.contains("invalid"), "round {round}: an invalid checkpoint:\n{e}");
+            assert!(
+                !e.contains("invalid"),
+                "round {round}: an invalid checkpoint:\n{e}"
+            );
             assert!(!e.contains("panicked"), "round {round}: {e}");
         }
         let (computed, hits) = summary_counts(&resume_err);
-        assert_eq!(computed + hits, 3 * ITEMS.len(), "round {round}: {resume_err}");
+        assert_eq!(
+            computed + hits,
+            3 * ITEMS.len(),
+            "round {round}: {resume_err}"
+        );
         assert!(
             hits >= computed_before,
             "round {round}: {computed_before} stages were checkpointed before the kill, \
@@ -281,13 +285,12 @@ fn other_store_formats_are_misses_and_stale_temp_files_are_collected() {
         .unwrap()
         .set_modified(old)
         .unwrap();
-    let r = Command::new(env!("CARGO_BIN_EXE_symflow"))
-        .args(["cache", "--cache"])
-        .arg(&cache)
-        .arg("gc")
-        .output()
-        .unwrap();
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    succeed(
+        Command::new(env!("CARGO_BIN_EXE_symflow"))
+            .args(["cache", "--cache"])
+            .arg(&cache)
+            .arg("gc"),
+    );
     assert!(!stale.exists(), "the stale temp file is removed");
     assert!(fresh.exists(), "a fresh temp file is kept");
 }

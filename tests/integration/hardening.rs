@@ -12,6 +12,20 @@ fn scratch(name: &str) -> PathBuf {
 
 const TET: &str = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
 
+/// `symflow run PIPE MESH FLAG VALUE --out OUT --no-cache`.
+fn run_uncached(pipe: &Path, mesh: &Path, flag: (&str, &std::ffi::OsStr), out: &Path) -> Output {
+    let run = "run".as_ref();
+    let (flag, value) = (flag.0.as_ref(), flag.1);
+    let rest = ["--out".as_ref(), out.as_os_str(), "--no-cache".as_ref()];
+    symflow(
+        &[
+            &[run, pipe.as_os_str(), mesh.as_os_str(), flag, value][..],
+            &rest,
+        ]
+        .concat(),
+    )
+}
+
 fn symflow(args: &[&std::ffi::OsStr]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_symflow"))
         .env_remove("RUST_LOG")
@@ -122,16 +136,7 @@ fn size_limits_fail_the_item_with_the_limit_named() {
         (&m, "mesh.max_faces=2", "max_faces = 2"),
         (&big, "mesh.max_faces=10", "max_vertices = 5000000"),
     ] {
-        let o = symflow(&[
-            "run".as_ref(),
-            pipe.as_os_str(),
-            mesh.as_os_str(),
-            "--set".as_ref(),
-            set.as_ref(),
-            "--out".as_ref(),
-            d.join("o").as_os_str(),
-            "--no-cache".as_ref(),
-        ]);
+        let o = run_uncached(&pipe, mesh, ("--set", set.as_ref()), &d.join("o"));
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(1), "{set}: {err}");
         assert!(
@@ -147,16 +152,7 @@ fn size_limits_fail_the_item_with_the_limit_named() {
         "(jobs: 1, workers: 1, cache_dir: None, max_file_bytes: 10, max_memory: None)",
     )
     .unwrap();
-    let o = symflow(&[
-        "run".as_ref(),
-        pipe.as_os_str(),
-        m.as_os_str(),
-        "--profile".as_ref(),
-        prof.as_os_str(),
-        "--out".as_ref(),
-        d.join("o").as_os_str(),
-        "--no-cache".as_ref(),
-    ]);
+    let o = run_uncached(&pipe, &m, ("--profile", prof.as_os_str()), &d.join("o"));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         !o.status.success() && err.contains("max_file_bytes = 10"),

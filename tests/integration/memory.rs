@@ -2,6 +2,8 @@
 //! pipeline really reaches: the estimate must stay within a factor of the measured peak
 //! resident memory, both ways, on a small and a larger generated mesh.
 
+use crate::support::succeed;
+
 use std::process::Command;
 
 use symflow::engine::memory::estimate_bytes;
@@ -14,12 +16,20 @@ const WITHIN: f64 = 1.4;
 fn the_memory_estimate_bounds_the_measured_peak_both_ways() {
     for shape in ["builtin:creature", "builtin:torus:200"] {
         let out = crate::support::scratch("memory", &shape.replace(':', "-"));
-        let o = Command::new(env!("CARGO_BIN_EXE_symflow"))
-            .args(["--threads", "2", "run", "default", shape, "--no-cache", "-q", "--out"])
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        succeed(
+            Command::new(env!("CARGO_BIN_EXE_symflow"))
+                .args([
+                    "--threads",
+                    "2",
+                    "run",
+                    "default",
+                    shape,
+                    "--no-cache",
+                    "-q",
+                    "--out",
+                ])
+                .arg(&out),
+        );
         // The process's peak RSS after each node (`peak_rss_mb`); the last is the item's.
         let trace = std::fs::read_to_string(out.join("trace.tsv")).unwrap();
         let header: Vec<&str> = trace.lines().next().unwrap().split('\t').collect();
@@ -35,8 +45,7 @@ fn the_memory_estimate_bounds_the_measured_peak_both_ways() {
             .find(|p| p.is_dir())
             .unwrap();
         let json: serde_json::Value =
-            serde_json::from_slice(&std::fs::read(item.join("symmetries.json")).unwrap())
-                .unwrap();
+            serde_json::from_slice(&std::fs::read(item.join("symmetries.json")).unwrap()).unwrap();
         let n = json["n_vertices"].as_u64().unwrap();
         let est_mb = estimate_bytes(n) as f64 / 1e6;
         let ratio = est_mb / peak_mb;

@@ -26,7 +26,9 @@ struct Documented {
 fn documented_topology(dir: &Path) -> BTreeMap<String, Documented> {
     let text = std::fs::read_to_string(dir.join("README.md")).unwrap();
     let pair = |c: &str| {
-        let (a, b) = c.split_once('/').unwrap_or_else(|| panic!("`{c}` is not `a / b`"));
+        let (a, b) = c
+            .split_once('/')
+            .unwrap_or_else(|| panic!("`{c}` is not `a / b`"));
         (a.trim().parse().unwrap(), b.trim().parse().unwrap())
     };
     text.lines()

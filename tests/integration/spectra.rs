@@ -96,15 +96,7 @@ fn dense_and_shift_invert_agree_and_are_deterministic() {
 #[test]
 fn tiny_problems_fall_back_to_dense_and_say_so() {
     let ops = ops(&icosphere(1), true); // 42 vertices
-    let s = eigs(
-        &ops,
-        &EigsOptions {
-            k: 60,
-            ..Default::default()
-        },
-        faer::Par::Seq,
-    )
-    .unwrap();
+    let s = spectrum(&ops, 60);
     assert_eq!(
         (s.k, s.k_requested, s.solver.clone()),
         (42, 60, SolverUsed::Dense)
@@ -172,36 +164,15 @@ fn no_convergence_is_a_bounded_clear_error() {
 #[test]
 fn invalid_parameters_are_rejected() {
     let ops = ops(&icosphere(2), true);
-    for (opts, field) in [
-        (
-            EigsOptions {
-                k: 0,
-                ..Default::default()
-            },
-            "k",
-        ),
-        (
-            EigsOptions {
-                shift: 0.1,
-                ..Default::default()
-            },
-            "shift",
-        ),
-        (
-            EigsOptions {
-                tol: 0.0,
-                ..Default::default()
-            },
-            "tol",
-        ),
-        (
-            EigsOptions {
-                block_size: 0,
-                ..Default::default()
-            },
-            "block_size",
-        ),
-    ] {
+    let spoils: [(&str, fn(&mut EigsOptions)); 4] = [
+        ("k", |o| o.k = 0),
+        ("shift", |o| o.shift = 0.1),
+        ("tol", |o| o.tol = 0.0),
+        ("block_size", |o| o.block_size = 0),
+    ];
+    for (field, spoil) in spoils {
+        let mut opts = EigsOptions::default();
+        spoil(&mut opts);
         match eigs(&ops, &opts, faer::Par::Seq) {
             Err(EigsError::Params { field: f, .. }) => assert_eq!(f, field),
             other => panic!("{field}: {other:?}"),

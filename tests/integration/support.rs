@@ -1,6 +1,6 @@
 //! Shared helpers: the shared-data location and its skip/require policy, fixtures, asserts.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use symflow::stages::eigs::{eigs, EigsOptions, Spectrum};
 use symflow::stages::laplacian::{cotan_laplacian, LaplacianOptions, Operators};
@@ -168,4 +168,49 @@ pub fn item_outputs(out: &std::path::Path) -> Vec<(PathBuf, Vec<u8>)> {
     }
     v.sort();
     v
+}
+
+/// The `symflow` binary under test, with no `RUST_LOG` of the caller's.
+pub fn symflow() -> std::process::Command {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_symflow"));
+    c.env_remove("RUST_LOG");
+    c
+}
+
+/// Runs `cmd` to its end and returns its output; fails the test, with the command line and
+/// its stderr, unless it exited 0.
+pub fn succeed(cmd: &mut std::process::Command) -> std::process::Output {
+    let o = cmd.output().unwrap_or_else(|e| panic!("{cmd:?}: {e}"));
+    assert!(
+        o.status.success(),
+        "{cmd:?} failed ({}):\n{}",
+        o.status,
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+/// `symflow run PIPE ITEMS… --out OUT --cache CACHE`, to which a test adds its flags.
+pub fn run_cmd(pipe: &Path, items: &[&str], out: &Path, cache: &Path) -> std::process::Command {
+    let mut c = symflow();
+    c.arg("run")
+        .arg(pipe)
+        .args(items)
+        .arg("--out")
+        .arg(out)
+        .arg("--cache")
+        .arg(cache);
+    c
+}
+
+/// The members of the JSON array `v`, each read by `f` (a test failure when `v` is no array
+/// or a member does not read).
+pub fn json_vec<'a, T>(
+    v: &'a serde_json::Value,
+    f: impl Fn(&'a serde_json::Value) -> Option<T>,
+) -> Vec<T> {
+    let a = v.as_array().unwrap_or_else(|| panic!("not an array: {v}"));
+    a.iter()
+        .map(|x| f(x).unwrap_or_else(|| panic!("unexpected member {x} in {v}")))
+        .collect()
 }

@@ -17,6 +17,15 @@ fn require(field: &'static str, ok: bool, rule: &str, x: f64) -> Result<(), Para
     }
 }
 
+/// `Ok` when `ok`, else the error `reason` for `field` (for counts and other non-float rules).
+pub(super) fn ensure(field: &'static str, ok: bool, reason: &str) -> Result<(), ParamsError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(ParamsError::invalid(field, reason))
+    }
+}
+
 /// `x ∈ (0, 1]`.
 pub(super) fn fraction(field: &'static str, x: f64) -> Result<(), ParamsError> {
     require(field, x > 0.0 && x <= 1.0, "in (0, 1]", x)
@@ -46,27 +55,6 @@ pub(super) fn above(field: &'static str, x: f64, low: f64) -> Result<(), ParamsE
         &format!("finite and > {low}"),
         x,
     )
-}
-
-/// A param's name and how to spoil it, for [`assert_each_spoil_is_refused`].
-#[cfg(test)]
-pub(super) type Spoil<P> = (&'static str, fn(&mut P));
-
-/// Asserts that `S` accepts its default params and refuses each spoiled copy of them, naming
-/// the spoiled field.
-#[cfg(test)]
-pub(super) fn assert_each_spoil_is_refused<S: crate::stage::Stage>(spoils: &[Spoil<S::Params>]) {
-    if let Err(e) = S::new(S::Params::default()) {
-        panic!("{}: the defaults were refused: {e}", S::KIND);
-    }
-    for (field, spoil) in spoils {
-        let mut p = S::Params::default();
-        spoil(&mut p);
-        match S::new(p) {
-            Err(e) => assert_eq!(e.field, *field, "{}: {e}", S::KIND),
-            Ok(_) => panic!("{}.{field}: a bad value was accepted", S::KIND),
-        }
-    }
 }
 
 #[cfg(test)]

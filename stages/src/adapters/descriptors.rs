@@ -1,90 +1,38 @@
 //! `wks` and its swappable alternative `hks`: per-vertex signatures with the same ports.
 
-use super::checks::{above, tolerance};
-use crate::descriptors::{hks, wks, HksOptions, WksOptions};
-use crate::input;
-use crate::stage::{Artifact, ArtifactKind, ParamsError, Port, Stage, StageCtx, StageError};
+use super::checks::{above, ensure, tolerance};
+use crate::descriptors::{hks, wks, Descriptor, HksOptions, WksOptions};
+use crate::eigs::Spectrum;
+use crate::stage::{ParamsError, StageCtx, StageError};
 
-const INPUTS: &[Port] = &[Port::new("spectrum", ArtifactKind::Spectrum)];
-const OUTPUTS: &[Port] = &[Port::new("descriptor", ArtifactKind::Descriptor)];
+stage!(
+    /// The `wks` stage.
+    WksStage(WksOptions) = "wks" v 1, [spectrum: Spectrum] -> descriptor: Descriptor,
+    check_wks, compute_wks, "wave kernel signature (Aubry et al. 2011), log-energy grid"
+);
 
-/// The `wks` stage.
-pub struct WksStage {
-    opts: WksOptions,
+fn check_wks(opts: &mut WksOptions) -> Result<(), ParamsError> {
+    ensure("n_energies", opts.n_energies >= 1, "must be at least 1")?;
+    above("variance", opts.variance, 0.0)?;
+    tolerance("zero_tol", opts.zero_tol)
 }
 
-impl Stage for WksStage {
-    const KIND: &'static str = "wks";
-    const VERSION: u32 = 1;
-    const DOC: &'static str = "wave kernel signature (Aubry et al. 2011), log-energy grid";
-    const INPUTS: &'static [Port] = INPUTS;
-    const OUTPUTS: &'static [Port] = OUTPUTS;
-    type Params = WksOptions;
+stage!(
+    /// The `hks` stage.
+    HksStage(HksOptions) = "hks" v 1, [spectrum: Spectrum] -> descriptor: Descriptor,
+    check_hks, compute_hks,
+    "heat kernel signature (Sun et al. 2009), log-spaced times; a drop-in for wks"
+);
 
-    fn new(opts: WksOptions) -> Result<Self, ParamsError> {
-        if opts.n_energies == 0 {
-            return Err(ParamsError::invalid("n_energies", "must be at least 1"));
-        }
-        above("variance", opts.variance, 0.0)?;
-        tolerance("zero_tol", opts.zero_tol)?;
-        Ok(Self { opts })
-    }
-
-    fn run(&self, inputs: &[&Artifact], _cx: &StageCtx<'_>) -> Result<Vec<Artifact>, StageError> {
-        let spec = input!(inputs, 0, Spectrum, "spectrum");
-        let d = wks(spec, &self.opts).map_err(|e| StageError::Numerics(e.to_string()))?;
-        Ok(vec![Artifact::Descriptor(d)])
-    }
+fn check_hks(opts: &mut HksOptions) -> Result<(), ParamsError> {
+    ensure("n_times", opts.n_times >= 1, "must be at least 1")?;
+    tolerance("zero_tol", opts.zero_tol)
 }
 
-/// The `hks` stage.
-pub struct HksStage {
-    opts: HksOptions,
+fn compute_wks(o: &WksOptions, s: &Spectrum, _: &StageCtx<'_>) -> Result<Descriptor, StageError> {
+    wks(s, o).map_err(StageError::numerics)
 }
 
-impl Stage for HksStage {
-    const KIND: &'static str = "hks";
-    const VERSION: u32 = 1;
-    const DOC: &'static str =
-        "heat kernel signature (Sun et al. 2009), log-spaced times; a drop-in for wks";
-    const INPUTS: &'static [Port] = INPUTS;
-    const OUTPUTS: &'static [Port] = OUTPUTS;
-    type Params = HksOptions;
-
-    fn new(opts: HksOptions) -> Result<Self, ParamsError> {
-        if opts.n_times == 0 {
-            return Err(ParamsError::invalid("n_times", "must be at least 1"));
-        }
-        tolerance("zero_tol", opts.zero_tol)?;
-        Ok(Self { opts })
-    }
-
-    fn run(&self, inputs: &[&Artifact], _cx: &StageCtx<'_>) -> Result<Vec<Artifact>, StageError> {
-        let spec = input!(inputs, 0, Spectrum, "spectrum");
-        let d = hks(spec, &self.opts).map_err(|e| StageError::Numerics(e.to_string()))?;
-        Ok(vec![Artifact::Descriptor(d)])
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::super::checks::{assert_each_spoil_is_refused, Spoil};
-    use super::{HksStage, WksStage};
-    use crate::descriptors::{HksOptions, WksOptions};
-
-    #[test]
-    fn every_bad_value_is_refused_and_the_defaults_pass() {
-        let wks: [Spoil<WksOptions>; 4] = [
-            ("n_energies", |o| o.n_energies = 0),
-            ("variance", |o| o.variance = f64::INFINITY),
-            ("zero_tol", |o| o.zero_tol = f64::NAN),
-            ("zero_tol", |o| o.zero_tol = -1e-9),
-        ];
-        assert_each_spoil_is_refused::<WksStage>(&wks);
-        let hks: [Spoil<HksOptions>; 2] = [
-            ("n_times", |o| o.n_times = 0),
-            ("zero_tol", |o| o.zero_tol = 1.0),
-        ];
-        assert_each_spoil_is_refused::<HksStage>(&hks);
-    }
+fn compute_hks(o: &HksOptions, s: &Spectrum, _: &StageCtx<'_>) -> Result<Descriptor, StageError> {
+    hks(s, o).map_err(StageError::numerics)
 }

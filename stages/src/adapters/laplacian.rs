@@ -1,31 +1,24 @@
 //! `laplacian`: cotangent stiffness and mass of a mesh.
 
-use crate::input;
-use crate::laplacian::{cotan_laplacian, LaplacianOptions};
-use crate::stage::{Artifact, ArtifactKind, ParamsError, Port, Stage, StageCtx, StageError};
+use crate::laplacian::{cotan_laplacian, LaplacianOptions, Operators};
+use crate::stage::{LoadedMesh, ParamsError, StageCtx, StageError};
 
-/// The `laplacian` stage.
-pub struct LaplacianStage {
-    opts: LaplacianOptions,
+stage!(
+    /// The `laplacian` stage.
+    LaplacianStage(LaplacianOptions) = "laplacian" v 1, [mesh: Mesh] -> operators: Operators,
+    check, compute,
+    "cotangent stiffness L (positive semidefinite) and lumped or Voronoi mass M"
+);
+
+/// Every value of the options is valid (an enum and a flag).
+fn check(_: &mut LaplacianOptions) -> Result<(), ParamsError> {
+    Ok(())
 }
 
-impl Stage for LaplacianStage {
-    const KIND: &'static str = "laplacian";
-    const VERSION: u32 = 1;
-    const DOC: &'static str =
-        "cotangent stiffness L (positive semidefinite) and lumped or Voronoi mass M";
-    const INPUTS: &'static [Port] = &[Port::new("mesh", ArtifactKind::Mesh)];
-    const OUTPUTS: &'static [Port] = &[Port::new("operators", ArtifactKind::Operators)];
-    type Params = LaplacianOptions;
-
-    fn new(opts: LaplacianOptions) -> Result<Self, ParamsError> {
-        Ok(Self { opts })
-    }
-
-    fn run(&self, inputs: &[&Artifact], _cx: &StageCtx<'_>) -> Result<Vec<Artifact>, StageError> {
-        let mesh = input!(inputs, 0, Mesh, "mesh");
-        let ops = cotan_laplacian(&mesh.mesh, &self.opts)
-            .map_err(|e| StageError::Numerics(e.to_string()))?;
-        Ok(vec![Artifact::Operators(ops)])
-    }
+fn compute(
+    opts: &LaplacianOptions,
+    mesh: &LoadedMesh,
+    _: &StageCtx<'_>,
+) -> Result<Operators, StageError> {
+    cotan_laplacian(&mesh.mesh, opts).map_err(StageError::numerics)
 }

@@ -1,5 +1,8 @@
 //! Thin adapters from the numerics to the [`crate::stage::Stage`] contract, one per kind.
 
+#[macro_use]
+mod declare;
+
 mod bdm;
 mod characterize;
 mod checks;
@@ -8,6 +11,8 @@ mod eigs;
 mod fmap;
 mod laplacian;
 mod load;
+#[cfg(test)]
+mod refusals;
 mod sample;
 mod vote;
 
