@@ -1,9 +1,9 @@
 //! A bounded, deterministic mutation run over the bodies of the six cargo-fuzz targets
 //! (`symflow::fuzzing`): the mesh readers with the load checks, the pipeline planner (with
 //! `--set` overrides), the profile parser and checkpoint decoding, each fed 20,000 mutants
-//! (byte flips, insertions, deletions, repeated and truncated spans) of seeds built here;
-//! then the kept corpus of the long cargo-fuzz runs (`fuzz/grown/`) replayed through the same
-//! bodies. It is no substitute for the coverage-guided runs of `fuzz/README.md`, but it runs
+//! (byte flips, insertions, deletions, repeated and truncated spans) of the committed fuzz
+//! seeds (`fuzz/seeds/<target>/`) and of seeds built here; and every committed seed replayed
+//! through the same bodies. It is no substitute for the coverage-guided runs of `fuzz/README.md`, but it runs
 //! in the test suite, so CI replays the targets on every change without installing
 //! cargo-fuzz. A panic fails the test with the input saved (or named) for replay.
 
@@ -17,6 +17,23 @@ use symflow::stages::mesh::{clean, write_off, CleanOptions};
 use symflow::stages::shapes::icosphere;
 use symflow::stages::stage::{Artifact, LoadedMesh};
 use symflow::store::{decode_record, encode_checkpoint, Record};
+
+/// The committed seeds of one cargo-fuzz target (`fuzz/seeds/<target>/`), sorted by name.
+fn committed_seeds(target: &str) -> Vec<Vec<u8>> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds").join(target);
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "no committed seeds in {}", dir.display());
+    files.iter().map(|f| std::fs::read(f).unwrap()).collect()
+}
+
+/// `built` followed by the committed seeds of `target`.
+fn with_committed(target: &str, built: Vec<Vec<u8>>) -> Vec<Vec<u8>> {
+    built.into_iter().chain(committed_seeds(target)).collect()
+}
 
 /// Mutants per target.
 const MUTANTS: usize = 20_000;
@@ -121,21 +138,21 @@ end_header\n"
     }
     run(
         "off",
-        &[off],
+        &with_committed("off", vec![off]),
         &["OFF", "COFF", "nan", "-1", "1e308", "#"],
         MUTANTS / 40,
         |d| fuzzing::mesh("m.off", d),
     );
     run(
         "obj",
-        &[obj.to_vec()],
+        &with_committed("obj", vec![obj.to_vec()]),
         &["v ", "f ", "/", "-9", "nan"],
         MUTANTS / 40,
         |d| fuzzing::mesh("m.obj", d),
     );
     run(
         "ply",
-        &[ply.to_vec(), ply_bin],
+        &with_committed("ply", vec![ply.to_vec(), ply_bin]),
         &[
             "element",
             "property",
@@ -170,6 +187,15 @@ fn pipeline_and_profile_parsers_survive_mutants() {
         &read_all("pipelines"),
         &tokens,
         MUTANTS / 40,
+        fuzzing::pipeline,
+    );
+    // The committed seeds are mostly near misses the fuzzer kept for their coverage (an
+    // input a check refuses), so fewer of their mutants plan: a lower bar.
+    run(
+        "pipeline (committed seeds)",
+        &committed_seeds("pipeline"),
+        &tokens,
+        MUTANTS / 200,
         fuzzing::pipeline,
     );
     // `--set node.param=value` on the default pipeline: the override parser, the params
@@ -210,7 +236,7 @@ fn pipeline_and_profile_parsers_survive_mutants() {
     run("set", &sets, &tokens, MUTANTS / 80, plan_with);
     run(
         "profile",
-        &read_all("configs"),
+        &with_committed("profile", read_all("configs")),
         &tokens,
         MUTANTS / 40,
         fuzzing::profile,
@@ -226,7 +252,7 @@ fn checkpoint_decoding_survives_mutants() {
     // accepted); what is tested is that no header or length field is trusted before it.
     run(
         "checkpoint",
-        std::slice::from_ref(&file),
+        &with_committed("checkpoint", vec![file.clone()]),
         &[],
         0,
         fuzzing::checkpoint,
@@ -244,12 +270,11 @@ fn checkpoint_decoding_survives_mutants() {
 /// A fuzz target's body: whether it accepted the input.
 type Body = fn(&[u8]) -> bool;
 
-/// The kept corpus: what long cargo-fuzz runs found beyond the generated seeds, kept in
-/// `fuzz/grown/<target>/` so that later runs resume from it (`fuzz/README.md`). Each input
-/// goes through its target's body once: a change that makes any of them panic fails here.
+/// Every committed seed (`fuzz/seeds/<target>/`, `fuzz/README.md`) goes through its target's
+/// body once: a change that makes any of them panic fails here, and so does a target whose
+/// seeds are missing.
 #[test]
-fn kept_fuzz_corpus_replays() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/grown");
+fn committed_fuzz_seeds_replay() {
     let bodies: [(&str, Body); 6] = [
         ("off", |d| fuzzing::mesh("x.off", d)),
         ("obj", |d| fuzzing::mesh("x.obj", d)),
@@ -258,31 +283,21 @@ fn kept_fuzz_corpus_replays() {
         ("profile", fuzzing::profile),
         ("checkpoint", fuzzing::checkpoint),
     ];
-    let mut replayed = 0;
     for (target, body) in bodies {
-        let Ok(dir) = std::fs::read_dir(root.join(target)) else {
-            continue;
-        };
-        let mut files: Vec<_> = dir.map(|e| e.unwrap().path()).collect();
-        files.sort();
+        let seeds = committed_seeds(target);
         let mut accepted = 0;
-        for file in &files {
-            let input = std::fs::read(file).unwrap();
-            match catch_unwind(AssertUnwindSafe(|| body(&input))) {
-                Ok(ok) => accepted += ok as usize,
-                Err(_) => panic!("{target}: {} panicked", file.display()),
+        for (i, input) in seeds.iter().enumerate() {
+            match catch_unwind(AssertUnwindSafe(|| body(input))) {
+                Ok(ok) => accepted += usize::from(ok),
+                Err(_) => panic!("{target}: committed seed {i} (sorted by name) panicked"),
             }
         }
         eprintln!(
-            "{target}: {} kept inputs replayed, {accepted} accepted, none panicked",
-            files.len()
+            "{target}: {} committed seeds replayed, {accepted} accepted, none panicked",
+            seeds.len()
         );
-        replayed += files.len();
+        // Each set was chosen for coverage from valid inputs and their near misses: some
+        // of every target's seeds are accepted, or the target's front door is broken.
+        assert!(accepted >= 1, "{target}: no committed seed was accepted");
     }
-    // The pipeline corpus is committed; its absence means it was lost, not that all is well.
-    assert!(
-        replayed >= 100,
-        "only {replayed} kept inputs under {}",
-        root.display()
-    );
 }
