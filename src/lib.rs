@@ -9,6 +9,7 @@ pub mod input;
 pub mod npy;
 pub mod profile;
 pub mod progress;
+pub mod provenance;
 pub mod rss;
 pub mod store;
 pub mod usage;

@@ -59,6 +59,8 @@ const PAPER_TABLE1: [(u32, f64, f64, f64, f64); 3] = [
 
 struct Ctx<'a> {
     data: PathBuf,
+    /// Written at the head of every CSV.
+    provenance: crate::provenance::Provenance,
     out: &'a Path,
     quick: bool,
     par: Par,
@@ -90,6 +92,7 @@ impl Ctx<'_> {
 
     fn write(&self, name: &str, text: &str) -> anyhow::Result<()> {
         let p = self.out.join(name);
+        let text = format!("{}{text}", self.provenance.csv_comment());
         std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))?;
         eprintln!("wrote {}", p.display());
         Ok(())
@@ -120,8 +123,11 @@ pub fn run(args: &BenchPaperArgs, par: Par) -> anyhow::Result<()> {
     );
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let provenance = crate::provenance::Provenance::here();
+    eprintln!("{}", provenance.line());
     let cx = Ctx {
         data,
+        provenance,
         out: &args.out,
         quick: args.quick,
         par,

@@ -20,7 +20,9 @@ use symflow::store::{decode_record, encode_checkpoint, Record};
 
 /// The committed seeds of one cargo-fuzz target (`fuzz/seeds/<target>/`), sorted by name.
 fn committed_seeds(target: &str) -> Vec<Vec<u8>> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds").join(target);
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fuzz/seeds")
+        .join(target);
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|e| e.unwrap().path())
