@@ -1,6 +1,7 @@
 //! symflow's integration tests: one binary (one link step).
 
 mod accuracy;
+mod bench;
 mod cli;
 mod degenerate;
 mod detection;
