@@ -89,8 +89,7 @@ fn failures(s: &[(String, Score)]) -> Vec<String> {
 }
 
 /// The target "mean error ≤ 0.020 averaged over tosca_5k and over faust_5k", read as
-/// the mean of the two datasets' means (the Python peer's 0.015 and 0.025 average 0.020),
-/// and no failed shape in either. FAUST alone is pinned at the level reached (0.0237): its
+/// the mean of the two datasets' means, and no failed shape in either. FAUST alone is pinned at the level reached (0.0237): its
 /// mirror annotation is farther from an isometry than our map (`experiments/`).
 #[test]
 fn tosca_5k_and_faust_5k_mean_error_averaged_under_0_02_and_no_failed_shape() {
@@ -137,7 +136,7 @@ fn scape_every_pose_mapped_to_the_right_side() {
         return;
     };
     let s = scores(&data, "scape/meshes", |_| true);
-    // Target: all 8 poses ≥ 99% under 0.25 (the Python peer failed 6 of 8).
+    // Target: all 8 poses ≥ 99% under 0.25.
     assert_eq!(s.len(), 8);
     assert!(
         failures(&s).is_empty(),
