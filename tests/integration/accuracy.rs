@@ -89,8 +89,9 @@ fn failures(s: &[(String, Score)]) -> Vec<String> {
 }
 
 /// The target "mean error ≤ 0.020 averaged over tosca_5k and over faust_5k", read as
-/// the mean of the two datasets' means, and no failed shape in either. FAUST alone is pinned at the level reached (0.0237): its
-/// mirror annotation is farther from an isometry than our map (`experiments/`).
+/// the mean of the two datasets' means, and no failed shape in either. FAUST alone is pinned
+/// at the level reached (0.0237): its mirror annotation is farther from an isometry than our
+/// map (`experiments/`).
 #[test]
 fn tosca_5k_and_faust_5k_mean_error_averaged_under_0_02_and_no_failed_shape() {
     let Some(data) = data_dir("tosca_5k and faust_5k accuracy") else {
@@ -98,6 +99,8 @@ fn tosca_5k_and_faust_5k_mean_error_averaged_under_0_02_and_no_failed_shape() {
     };
     let tosca = scores(&data, "tosca_5k/meshes", |_| true);
     let faust = scores(&data, "faust_5k/meshes", |_| true);
+    // Every mesh of both sets has its ground truth beside it: none may be skipped.
+    assert_eq!((tosca.len(), faust.len()), (13, 14), "meshes scored");
     let (t, f) = (mean_of(&tosca), mean_of(&faust));
     eprintln!(
         "tosca_5k {t:.4} over {} meshes, faust_5k {f:.4} over {}: averaged {:.4}",
