@@ -10,6 +10,7 @@ pub mod npy;
 pub mod profile;
 pub mod progress;
 pub mod provenance;
+pub mod report;
 pub mod rss;
 pub mod store;
 pub mod usage;

@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use symflow::commands::{
-    bench_compare, bench_eigs, bench_engine, bench_paper, cache, eigs, eval, export, run,
+    bench_compare, bench_eigs, bench_engine, bench_paper, cache, eigs, eval, export, report, run,
 };
 use symflow::exit;
 
@@ -84,6 +84,9 @@ enum Command {
     /// Scores a run's symmetry maps against ground truth: per mesh and per dataset, the
     /// cumulative error curve, rotation orbits; table, JSON or CSV, and plots.
     Eval(eval::EvalArgs),
+    /// Writes a static HTML report of a run: renders of every symmetry, |C| heatmaps, the
+    /// symmetry space, evaluation and stage timings, an interactive view.
+    Report(report::ReportArgs),
     /// Benchmarks (release builds): `symflow bench eigs MESH...`.
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -193,6 +196,7 @@ fn main() {
             cache::run(command, &root)
         }
         Command::Export(args) => export::run(args),
+        Command::Report(args) => report::run(args, par, cli.quiet),
         Command::Stages => {
             print!("{}", symflow::engine::registry::describe());
             Ok(())

@@ -9,4 +9,5 @@ pub mod eigs;
 pub mod eval;
 pub mod export;
 pub mod outputs;
+pub mod report;
 pub mod run;

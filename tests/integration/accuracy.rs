@@ -157,7 +157,11 @@ fn shrec07_reflection_classes_mapped_but_teddy_162() {
     let (s, f) = scored_with_failures(&data, "shrec07_watertight/meshes");
     // Target: every mesh. Teddy 162 is the one known failure (two plausible reflections;
     // issue 29): any other failure fails here.
-    assert_eq!(s.len(), 21, "27 meshes less the six rotation-only ones are scored");
+    assert_eq!(
+        s.len(),
+        21,
+        "27 meshes less the six rotation-only ones are scored"
+    );
     assert!(
         f.iter().all(|n| n.starts_with("162.off ")),
         "meshes under 99% besides 162: {f:?}"

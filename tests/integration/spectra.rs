@@ -164,7 +164,8 @@ fn no_convergence_is_a_bounded_clear_error() {
 #[test]
 fn invalid_parameters_are_rejected() {
     let ops = ops(&icosphere(2), true);
-    let spoils: [(&str, fn(&mut EigsOptions)); 4] = [
+    type Spoil = (&'static str, fn(&mut EigsOptions));
+    let spoils: [Spoil; 4] = [
         ("k", |o| o.k = 0),
         ("shift", |o| o.shift = 0.1),
         ("tol", |o| o.tol = 0.0),
