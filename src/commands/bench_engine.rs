@@ -52,6 +52,7 @@ fn args(
         profile: None,
         no_cache: false,
         keep_going: false,
+        report: false,
     }
 }
 

@@ -18,18 +18,23 @@ pub struct ExportArgs {
     /// Item name (a sub-folder of the run).
     #[arg(long)]
     pub item: String,
-    /// Node id in the pipeline.
-    #[arg(long)]
+    /// Node id in the pipeline (not needed with `--what colored`).
+    #[arg(long, required_unless_present = "symmetry", default_value = "")]
     pub node: String,
+    /// With `--what colored --format ply`: the symmetry (its id in symmetries.json) whose
+    /// colouring to write, the report's: a point and its image share a colour.
+    #[arg(long, requires = "what")]
+    pub symmetry: Option<u64>,
     /// What to write: `evals` / `evecs` for spectra, `report` / `mesh` (OFF) for meshes,
     /// `mass` for operators, `coords` for embeddings and `values` for descriptors (both
     /// `(n_verts, dim)` row-major .npy), `vertices` for samples. Every artifact also exports
     /// whole as `--format json` (samples and votes: the sample ids, candidate pairs with their
-    /// support, and the groups).
+    /// support, and the groups). `colored` with `--symmetry ID --format ply`: the loaded
+    /// mesh as a binary PLY with the report's per-vertex colours, for MeshLab or Blender.
     #[arg(long)]
     pub what: Option<String>,
     /// Output format (npy for matrices, txt, json).
-    #[arg(long, value_parser = ["npy", "txt", "json", "off"], default_value = "txt")]
+    #[arg(long, value_parser = ["npy", "txt", "json", "off", "ply"], default_value = "txt")]
     pub format: String,
     /// Output file (default: stdout for txt/json).
     #[arg(long, short)]
@@ -69,6 +74,9 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
                     .join(", ")
             ))
         })?;
+    if args.what.as_deref() == Some("colored") || args.symmetry.is_some() {
+        return export_coloured(args, item);
+    }
     let node = &item["nodes"][&args.node];
     if node.is_null() {
         let nodes: Vec<String> = item["nodes"]
@@ -155,4 +163,45 @@ fn write_artifact(
 /// Where a run's item folder is.
 pub fn item_dir(run_dir: &Path, item: &str) -> PathBuf {
     run_dir.join(item)
+}
+
+/// `--what colored --symmetry ID --format ply`: the item's mesh with the report's colouring of
+/// one symmetry, as a binary PLY (to `--output`, which a binary file needs).
+fn export_coloured(args: &ExportArgs, item: &serde_json::Value) -> anyhow::Result<()> {
+    let (Some("colored"), Some(id), "ply", Some(path)) = (
+        args.what.as_deref(),
+        args.symmetry,
+        args.format.as_str(),
+        args.output.as_ref(),
+    ) else {
+        return Err(usage(
+            "a coloured export is `--what colored --symmetry ID --format ply --output FILE.ply`"
+                .into(),
+        ));
+    };
+    let source = item["source"].as_str().unwrap_or_default();
+    let load = item["nodes"]
+        .as_object()
+        .and_then(|n| n.values().find(|n| n["kind"] == "load"))
+        .and_then(|n| n["params"].as_str())
+        .unwrap_or("()");
+    let view = crate::report::item::load_item(&args.run_dir, &args.item, source, load)
+        .map_err(anyhow::Error::msg)?;
+    let sym = view
+        .symmetries
+        .iter()
+        .find(|s| s.id() == id)
+        .ok_or_else(|| {
+            let ids: Vec<String> = view.symmetries.iter().map(|s| s.id().to_string()).collect();
+            usage(format!(
+                "item {} has no symmetry {id} (ids: {})",
+                args.item,
+                ids.join(", ")
+            ))
+        })?;
+    let colours = crate::report::colour::symmetry_colours(&view.mesh.positions, &sym.map, 0.01);
+    let mut bytes = Vec::new();
+    symflow_stages::mesh::write_ply_coloured(&view.mesh, &colours, &mut bytes)?;
+    std::fs::write(path, bytes).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
 }

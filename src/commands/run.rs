@@ -58,6 +58,10 @@ pub struct PipelineArgs {
     /// keep_going); the run still exits with 1 and lists the failures at the end.
     #[arg(long)]
     pub keep_going: bool,
+    /// At the end of the run, write its visual report to OUT/report (as `symflow report`;
+    /// off by default; `plan` ignores it).
+    #[arg(long)]
+    pub report: bool,
 }
 
 /// Loads and checks a pipeline (`default` = the embedded one).
@@ -363,6 +367,10 @@ pub fn run(
     }
     for f in &failed {
         eprintln!("symflow: error: {f}");
+    }
+    if args.report {
+        let opts = crate::report::ReportOptions::default();
+        crate::commands::report::report(&args.out, &args.out.join("report"), &opts, par, quiet)?;
     }
     Ok(ok_items == items.len())
 }

@@ -28,11 +28,16 @@ d=th.dataset.dir=th.dataset.dir==='a'?'d':'a',v=x=>{const s=x.cells[i].dataset.v
 x.cells[i].textContent,n=parseFloat(s);return isNaN(n)?s:n};r.sort((x,y)=>{const a=v(x),\
 c=v(y);return (a>c?1:a<c?-1:0)*(d==='a'?1:-1)});r.forEach(x=>b.appendChild(x))}});";
 
+/// After load, `body[data-images]` says how many of the page's images loaded, of how many
+/// (`"13/13"`): what a browser test reads.
+const IMAGES_LOADED: &str = "addEventListener('load',()=>{const i=[...document.images];\
+document.body.dataset.images=i.filter(x=>x.complete&&x.naturalWidth>0).length+'/'+i.length});";
+
 fn page(title: &str, body: &str, script: &str) -> String {
     format!(
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\
-         <title>{}</title><style>{STYLE}</style></head><body>\n{body}\n<script>{script}</script>\
-         </body></html>\n",
+         <title>{}</title><style>{STYLE}</style></head><body>\n{body}\n\
+         <script>{IMAGES_LOADED}{script}</script></body></html>\n",
         esc(title)
     )
 }

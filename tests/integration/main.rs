@@ -15,6 +15,7 @@ mod memory;
 mod mutation;
 mod operators;
 mod partial;
+mod report;
 mod shared_data;
 mod spectra;
 mod support;

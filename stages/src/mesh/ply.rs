@@ -70,6 +70,18 @@ enum Format {
 /// Malformed headers, missing `x`/`y`/`z` or face list, truncated bodies, out-of-range indices,
 /// non-finite coordinates, and element counts the file cannot hold (checked before allocating).
 pub fn parse_ply(name: &str, bytes: &[u8]) -> Result<Mesh, MeshError> {
+    parse_ply_coloured(name, bytes).map(|(mesh, _)| mesh)
+}
+
+/// As [`parse_ply`], with the per-vertex colours when the vertices have `red`, `green` and
+/// `blue` properties (each read as a number in 0–255 and rounded; `None` otherwise).
+///
+/// # Errors
+/// As [`parse_ply`].
+pub fn parse_ply_coloured(
+    name: &str,
+    bytes: &[u8],
+) -> Result<(Mesh, Option<Vec<[u8; 3]>>), MeshError> {
     let (format, elements, body, body_line) = parse_header(name, bytes)?;
     let vertex = elements
         .iter()
@@ -88,6 +100,17 @@ pub fn parse_ply(name: &str, bytes: &[u8]) -> Result<Mesh, MeshError> {
             .iter()
             .position(|p| matches!(p, Property::Scalar(n, _) if n == c))
     });
+    let rgb = ["red", "green", "blue"].map(|c| {
+        elements[vertex]
+            .props
+            .iter()
+            .position(|p| matches!(p, Property::Scalar(n, _) if n == c))
+    });
+    let rgb = match rgb {
+        [Some(r), Some(g), Some(b)] => Some([r, g, b]),
+        _ => None,
+    };
+    let mut colours = Vec::new();
     let [Some(ix), Some(iy), Some(iz)] = xyz else {
         return Err(MeshError::new(
             name,
@@ -227,11 +250,14 @@ pub fn parse_ply(name: &str, bytes: &[u8]) -> Result<Mesh, MeshError> {
                     }));
                 }
                 positions.push(p);
+                if let Some(rgb) = rgb {
+                    colours.push(rgb.map(|c| get(c).round().clamp(0.0, 255.0) as u8));
+                }
                 values.clear();
             }
         }
     }
-    Ok(Mesh::new(positions, faces))
+    Ok((Mesh::new(positions, faces), rgb.map(|_| colours)))
 }
 
 /// A parsed header: the format, the elements, the body and the body's first line number.
