@@ -126,7 +126,14 @@ fn viewer_data(v: &ItemView) -> String {
     for f in &v.mesh.faces {
         let _ = write!(s, "{},{},{},", f[0], f[1], f[2]);
     }
-    s.push_str("],symmetries:[");
+    // The side view of the renders, so that the interactive view starts as they do.
+    let [side, _] = View::principal(&v.mesh.positions);
+    let _ = write!(
+        s,
+        "],view:{{dir:[{},{},{}],up:[{},{},{}]}}",
+        side.dir[0], side.dir[1], side.dir[2], side.up[0], side.up[1], side.up[2]
+    );
+    s.push_str(",symmetries:[");
     for sym in &v.symmetries {
         let _ = write!(s, "{{id:{},kind:\"{}\",map:[", sym.id(), sym.kind());
         for t in &sym.map {
@@ -150,14 +157,12 @@ fn draw_item(
         size: (px, px),
         ..RenderOptions::default()
     };
+    let [side, three_quarter] = View::principal(&v.mesh.positions);
     let mut sections = Vec::new();
     for s in &v.symmetries {
         let colours = symmetry_colours(&v.mesh.positions, &s.map, 0.01);
         let mut renders = Vec::new();
-        for (tag, view) in [
-            ("front", View::FRONT),
-            ("three-quarter", View::THREE_QUARTER),
-        ] {
+        for (tag, view) in [("side", side), ("three-quarter", three_quarter)] {
             let img = render(
                 &v.mesh.positions,
                 &v.mesh.faces,
@@ -196,7 +201,7 @@ fn draw_item(
         &v.mesh.positions,
         &v.mesh.faces,
         &thumb_colours,
-        View::THREE_QUARTER,
+        three_quarter,
         &ro(opts.thumb_px),
     );
     write(

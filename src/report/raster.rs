@@ -34,6 +34,73 @@ impl View {
     };
 }
 
+/// The principal axes of `positions` (unit vectors, by descending extent), from the
+/// eigenvectors of their covariance; `None` for fewer than two distinct finite points.
+pub fn principal_axes(positions: &[[f64; 3]]) -> Option<[[f64; 3]; 3]> {
+    let pts: Vec<&[f64; 3]> = positions
+        .iter()
+        .filter(|p| p.iter().all(|x| x.is_finite()))
+        .collect();
+    let n = pts.len() as f64;
+    let c = [0, 1, 2].map(|i| pts.iter().map(|p| p[i]).sum::<f64>() / n);
+    let cov = faer::Mat::<f64>::from_fn(3, 3, |i, j| {
+        pts.iter()
+            .map(|p| (p[i] - c[i]) * (p[j] - c[j]))
+            .sum::<f64>()
+            / n
+    });
+    let evd = cov.self_adjoint_eigen(faer::Side::Lower).ok()?;
+    let (u, s) = (evd.U(), evd.S());
+    if !(s[2] > 0.0) {
+        return None;
+    }
+    // faer orders the eigenvalues ascending: the largest extent is the last column.
+    Some([2, 1, 0].map(|a| [u[(0, a)], u[(1, a)], u[(2, a)]]))
+}
+
+impl View {
+    /// Two views fitted to the shape, so that meshes of any orientation are seen alike:
+    /// along the thinnest principal axis (for a mirror-symmetric body, across its mirror
+    /// plane or facing it), and a three-quarter view between the three axes. Up is the
+    /// longest axis when the shape is elongated (more than twice as long as it is wide:
+    /// a standing person), else the middle one (a four-legged animal's height). Signs follow
+    /// the file's axes (up has a positive y where it can), so a shape upright in its file
+    /// stays upright. Falls back to [`View::FRONT`] and [`View::THREE_QUARTER`] for a
+    /// degenerate point set.
+    pub fn principal(positions: &[[f64; 3]]) -> [View; 2] {
+        let Some([a1, a2, a3]) = principal_axes(positions) else {
+            return [View::FRONT, View::THREE_QUARTER];
+        };
+        let extent = |a: [f64; 3]| {
+            let (lo, hi) =
+                positions
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                        let t = dot(*p, a);
+                        (lo.min(t), hi.max(t))
+                    });
+            hi - lo
+        };
+        let mut up = if extent(a1) > 2.0 * extent(a2) {
+            a1
+        } else {
+            a2
+        };
+        if up[1] < 0.0 {
+            up = up.map(|x| -x);
+        }
+        let three_quarter =
+            [0, 1, 2].map(|i| 0.75 * a3[i] + 0.45 * a1[i] + 0.35 * a2[i] - 0.2 * up[i]);
+        [
+            View { dir: a3, up },
+            View {
+                dir: three_quarter,
+                up,
+            },
+        ]
+    }
+}
+
 /// An RGB image, row-major from the top-left, 3 bytes a pixel.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Image {

@@ -73,15 +73,15 @@ pub fn parse_ply(name: &str, bytes: &[u8]) -> Result<Mesh, MeshError> {
     parse_ply_coloured(name, bytes).map(|(mesh, _)| mesh)
 }
 
+/// A mesh and, when the file has them, its per-vertex colours.
+pub type ColouredMesh = (Mesh, Option<Vec<[u8; 3]>>);
+
 /// As [`parse_ply`], with the per-vertex colours when the vertices have `red`, `green` and
 /// `blue` properties (each read as a number in 0–255 and rounded; `None` otherwise).
 ///
 /// # Errors
 /// As [`parse_ply`].
-pub fn parse_ply_coloured(
-    name: &str,
-    bytes: &[u8],
-) -> Result<(Mesh, Option<Vec<[u8; 3]>>), MeshError> {
+pub fn parse_ply_coloured(name: &str, bytes: &[u8]) -> Result<ColouredMesh, MeshError> {
     let (format, elements, body, body_line) = parse_header(name, bytes)?;
     let vertex = elements
         .iter()
