@@ -2,7 +2,8 @@
 
 use clap::{Parser, Subcommand};
 use symflow::commands::{
-    bench_compare, bench_eigs, bench_engine, bench_paper, cache, eigs, eval, export, report, run,
+    bench_compare, bench_eigs, bench_engine, bench_paper, bench_render, cache, eigs, eval, export,
+    report, run,
 };
 use symflow::exit;
 
@@ -108,6 +109,8 @@ enum BenchCommand {
     /// symflow's symmetry 0 beside the Python peer (GIS + ZoomOut) on the same meshes:
     /// time and error against ground truth.
     Compare(bench_compare::BenchCompareArgs),
+    /// Seconds per view of the report's rasterizer, at a given image size (one core).
+    Render(bench_render::BenchRenderArgs),
 }
 
 /// `println!` panics when stdout is a pipe whose reader has gone (`symflow cache ls | head -1`).
@@ -213,6 +216,7 @@ fn main() {
         Command::Bench(BenchCommand::Engine(args)) => bench_engine::run(args),
         Command::Bench(BenchCommand::Paper(args)) => bench_paper::run(args, par),
         Command::Bench(BenchCommand::Compare(args)) => bench_compare::run(args, par, threads),
+        Command::Bench(BenchCommand::Render(args)) => bench_render::run(args),
         Command::Shapes => {
             for (name, what) in symflow::stages::shapes::BUILTIN_NAMES {
                 println!("builtin:{name:<20} {what}");

@@ -52,6 +52,9 @@ pub struct EvalArgs {
     pub max_pairs: usize,
 }
 
+/// The evaluation kept in the run folder (what `--format json` prints), read by `report`.
+pub const EVAL_FILE: &str = "eval.json";
+
 /// Evaluates every item of `args.run_dir`. Returns whether every item with ground truth
 /// was scored.
 ///
@@ -98,15 +101,23 @@ pub fn run(args: &EvalArgs, par: Par) -> anyhow::Result<bool> {
             args.run_dir.display()
         );
     }
+    let json = serde_json::to_string_pretty(&serde_json::json!({
+        "schema": 1,
+        "run_dir": args.run_dir.display().to_string(),
+        "items": evals,
+        "datasets": sums,
+    }))? + "\n";
+    // Kept beside the run for `symflow report`, which shows it (through a temp file, so a
+    // killed eval leaves the old one whole).
+    let saved = args.run_dir.join(EVAL_FILE);
+    let tmp = args
+        .run_dir
+        .join(format!(".{EVAL_FILE}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, &json)
+        .and_then(|()| std::fs::rename(&tmp, &saved))
+        .with_context(|| format!("cannot write {}", saved.display()))?;
     let out = match args.format.as_str() {
-        "json" => {
-            serde_json::to_string_pretty(&serde_json::json!({
-                "schema": 1,
-                "run_dir": args.run_dir.display().to_string(),
-                "items": evals,
-                "datasets": sums,
-            }))? + "\n"
-        }
+        "json" => json,
         "csv" => csv(&evals),
         _ => table(&evals, &sums),
     };

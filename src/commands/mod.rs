@@ -4,6 +4,7 @@ pub mod bench_compare;
 pub mod bench_eigs;
 pub mod bench_engine;
 pub mod bench_paper;
+pub mod bench_render;
 pub mod cache;
 pub mod eigs;
 pub mod eval;

@@ -27,9 +27,10 @@ pub struct ReportArgs {
     /// Side of each render in pixels.
     #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u32).range(16..=4096))]
     pub size: u32,
-    /// Do not score the items against ground truth found beside their sources.
+    /// Score the items against ground truth found beside their sources, when the run folder
+    /// has no `eval.json` (`symflow eval RUN_DIR` writes one, and the report shows it).
     #[arg(long)]
-    pub no_eval: bool,
+    pub eval: bool,
     /// Do not write the interactive view's data (it holds each mesh in full).
     #[arg(long)]
     pub no_viewer: bool,
@@ -99,7 +100,7 @@ pub fn run(args: &ReportArgs, par: Par, quiet: bool) -> anyhow::Result<()> {
         .unwrap_or_else(|| args.run_dir.join("report"));
     let opts = ReportOptions {
         render_px: args.size as usize,
-        eval: !args.no_eval,
+        eval: args.eval,
         viewer: !args.no_viewer,
         ..ReportOptions::default()
     };

@@ -138,8 +138,9 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
     Ok(())
 }
 
-/// Names of the files a run writes beside the item folders in `--out`.
-pub const RESERVED: &[&str] = &["run.json", "trace.tsv"];
+/// Names of what a run, `symflow eval` and `run --report` write beside the item folders in
+/// `--out`: no item takes them.
+pub const RESERVED: &[&str] = &["run.json", "trace.tsv", "eval.json", "report"];
 
 /// The longest item name, in bytes (the README's promise).
 pub const MAX_NAME_BYTES: usize = 100;

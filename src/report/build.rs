@@ -17,7 +17,7 @@ use super::item::{load_item, ItemView};
 use super::raster::{render, RenderOptions, View};
 use crate::eval::summarize;
 use crate::eval::ScoreOptions;
-use crate::eval::{evaluate_item, run_items, ItemEval, TruthSource};
+use crate::eval::{evaluate_item, run_items, DatasetSummary, ItemEval, TruthSource};
 
 /// The interactive view (plain WebGL), copied into every report.
 const VIEWER_JS: &str = include_str!("viewer.js");
@@ -29,7 +29,8 @@ pub struct ReportOptions {
     pub render_px: usize,
     /// Side of the index's thumbnails in pixels.
     pub thumb_px: usize,
-    /// Score the items against ground truth found beside their sources.
+    /// Score the items against ground truth found beside their sources when the run folder
+    /// has no `eval.json` (which `symflow eval` writes and the report reads first).
     pub eval: bool,
     /// Write each item's data script for the interactive view.
     pub viewer: bool,
@@ -40,7 +41,7 @@ impl Default for ReportOptions {
         Self {
             render_px: 400,
             thumb_px: 160,
-            eval: true,
+            eval: false,
             viewer: true,
         }
     }
@@ -238,6 +239,57 @@ fn run_facts(run_dir: &Path) -> BTreeMap<String, (f64, usize, usize, Option<Stri
     out
 }
 
+/// What `symflow eval` kept in `run_dir/eval.json`: symmetry 0's mean error per scored item
+/// and the per-dataset summaries (`None` without a readable file).
+fn saved_eval(run_dir: &Path) -> Option<(BTreeMap<String, f64>, Vec<DatasetSummary>)> {
+    let json: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(run_dir.join(crate::commands::eval::EVAL_FILE)).ok()?,
+    )
+    .ok()?;
+    let f = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
+    let means = json["items"]
+        .as_array()?
+        .iter()
+        .filter(|i| i["status"] == "scored")
+        .filter_map(|i| {
+            Some((
+                i["item"].as_str()?.to_string(),
+                f(&i["symmetry0"]["score"]["mean"]),
+            ))
+        })
+        .collect();
+    let pairs = |v: &serde_json::Value| -> Vec<(f64, f64)> {
+        v.as_array()
+            .into_iter()
+            .flatten()
+            .map(|p| (f(&p[0]), f(&p[1])))
+            .collect()
+    };
+    let datasets = json["datasets"]
+        .as_array()?
+        .iter()
+        .map(|d| DatasetSummary {
+            dataset: d["dataset"].as_str().unwrap_or("?").to_string(),
+            items: d["items"].as_u64().unwrap_or(0) as usize,
+            scored: d["scored"].as_u64().unwrap_or(0) as usize,
+            no_ground_truth: d["no_ground_truth"].as_u64().unwrap_or(0) as usize,
+            failed: d["failed"].as_u64().unwrap_or(0) as usize,
+            mean_error: f(&d["mean_error"]),
+            best_mean_error: f(&d["best_mean_error"]),
+            failed_shapes: d["failed_shapes"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .map(|p| (p[0].as_str().unwrap_or("?").to_string(), f(&p[1])))
+                .collect(),
+            curve: pairs(&d["curve"]),
+            orbit_landmarks: [0, 1, 2]
+                .map(|i| d["orbit_landmarks"][i].as_u64().unwrap_or(0) as usize),
+        })
+        .collect();
+    Some((means, datasets))
+}
+
 /// Node → (runs, total seconds) from `trace.tsv` (missing: empty).
 fn stage_timings(run_dir: &Path) -> Vec<(String, usize, f64, f64)> {
     let text = std::fs::read_to_string(run_dir.join("trace.tsv")).unwrap_or_default();
@@ -286,6 +338,8 @@ pub fn write_report(
         msg: e.to_string(),
     })?;
     let facts = run_facts(run_dir);
+    let saved = saved_eval(run_dir);
+    let compute_eval = opts.eval && saved.is_none();
     let done = std::sync::atomic::AtomicUsize::new(0);
     let drawn: Vec<(IndexRow, Vec<SpacePoint>, Option<ItemEval>)> = items
         .par_iter()
@@ -359,7 +413,7 @@ pub fn write_report(
             if let Err(e) = result {
                 row.status = e.to_string();
             }
-            let eval = (opts.eval && row.status == "ok").then(|| {
+            let eval = (compute_eval && row.status == "ok").then(|| {
                 evaluate_item(
                     run_dir,
                     entry,
@@ -374,6 +428,8 @@ pub fn write_report(
                     .as_ref()
                     .map(|s| s.score.mean)
                     .filter(|_| e.status == "scored");
+            } else if let Some((means, _)) = &saved {
+                row.eval_mean = means.get(name).copied();
             }
             let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             progress(k, items.len(), name);
@@ -388,10 +444,10 @@ pub fn write_report(
         space.extend(s);
         evals.extend(e.filter(|e| e.status == "scored"));
     }
-    let datasets = if evals.is_empty() {
-        Vec::new()
-    } else {
-        summarize(&evals)
+    let datasets = match saved {
+        Some((_, d)) => d,
+        None if !evals.is_empty() => summarize(&evals),
+        None => Vec::new(),
     };
     let index = out.join("index.html");
     let page = html::index(

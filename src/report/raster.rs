@@ -61,7 +61,7 @@ pub fn principal_axes(positions: &[[f64; 3]]) -> Option<[[f64; 3]; 3]> {
 impl View {
     /// Two views fitted to the shape, so that meshes of any orientation are seen alike:
     /// along the thinnest principal axis (for a mirror-symmetric body, across its mirror
-    /// plane or facing it), and a three-quarter view between the three axes. Up is the
+    /// plane or facing it), and a three-quarter view from above. Up is the
     /// longest axis when the shape is elongated (more than twice as long as it is wide:
     /// a standing person), else the middle one (a four-legged animal's height). Signs follow
     /// the file's axes (up has a positive y where it can), so a shape upright in its file
@@ -81,16 +81,17 @@ impl View {
                     });
             hi - lo
         };
-        let mut up = if extent(a1) > 2.0 * extent(a2) {
-            a1
+        let (mut up, other) = if extent(a1) > 2.0 * extent(a2) {
+            (a1, a2)
         } else {
-            a2
+            (a2, a1)
         };
         if up[1] < 0.0 {
             up = up.map(|x| -x);
         }
-        let three_quarter =
-            [0, 1, 2].map(|i| 0.75 * a3[i] + 0.45 * a1[i] + 0.35 * a2[i] - 0.2 * up[i]);
+        // From above, between the thin axis and the other long one: an animal's back and
+        // both flanks, a person's front and a side.
+        let three_quarter = [0, 1, 2].map(|i| 0.55 * a3[i] + 0.6 * other[i] - 0.55 * up[i]);
         [
             View { dir: a3, up },
             View {

@@ -59,6 +59,8 @@ fn hostile_file_names_stay_inside_out_and_never_collide() {
         ".hidden.off",
         "run.json.off",
         "trace.tsv.off",
+        "eval.json.off",
+        "report.off",
         "bell\u{7}and\nnewline.off",
         "tab\there.off",
         "Same.off",
@@ -111,7 +113,7 @@ fn hostile_file_names_stay_inside_out_and_never_collide() {
         // The README's promise: no leading dot, at most 100 bytes.
         assert!(!it.starts_with('.') && it.len() <= 100, "{it:?}");
         assert!(out.join(it).is_dir(), "{it} has its folder");
-        assert!(!["run.json", "trace.tsv"].contains(&it.as_str()));
+        assert!(!symflow::engine::items::RESERVED.contains(&it.as_str()));
     }
     // Nothing was written outside --out.
     let outside: Vec<PathBuf> = every_file(&d)

@@ -273,3 +273,33 @@ fn the_pages_load_in_headless_chromium_with_every_image_and_a_drawn_view() {
         colours.len()
     );
 }
+
+#[test]
+fn the_index_shows_what_symflow_eval_kept_beside_the_run() {
+    let Some(data) = crate::support::data_dir("report with eval") else {
+        return;
+    };
+    let mesh = data.join("tosca_5k/meshes/cat0.off");
+    let run = run_with_report("eval", &[mesh.to_str().unwrap()]);
+    let o = succeed(
+        symflow()
+            .args(["--threads", "2", "eval"])
+            .arg(&run)
+            .args(["--format", "json"]),
+    );
+    let printed: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let kept: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(run.join("eval.json")).unwrap()).unwrap();
+    assert_eq!(printed, kept, "eval.json is what --format json prints");
+    let mean = kept["items"][0]["symmetry0"]["score"]["mean"]
+        .as_f64()
+        .unwrap();
+    succeed(symflow().arg("report").arg(&run).arg("-q"));
+    let index = std::fs::read_to_string(run.join("report/index.html")).unwrap();
+    assert!(index.contains("<h2>Evaluation</h2>"), "no evaluation table");
+    assert!(
+        index.contains(&format!("<td>{mean:.4}</td>")),
+        "symmetry 0's mean error {mean:.4}"
+    );
+    assert!(index.contains(">tosca_5k<"), "the dataset row");
+}
