@@ -12,7 +12,8 @@ mod truth;
 pub use plot::{line_plot, Line, PlotError, PlotSpec};
 pub use repeat::{best_overlaps, overlap, repeatability_curve};
 pub use run_dir::{
-    dataset_of, evaluate_item, run_items, EvalError, ItemEval, OrbitEval, SymScore, TruthSource,
+    clean_options, dataset_of, evaluate_item, read_symmetries, run_items, EvalError, ItemEval,
+    OrbitEval, SymScore, TruthSource,
 };
 pub use score::{score_map, Score, ScoreError, ScoreOptions, Scorer};
 pub use summary::{summarize, DatasetSummary};

@@ -195,16 +195,12 @@ pub fn evaluate_item(
     out
 }
 
-fn evaluate_into(
-    out: &mut ItemEval,
-    run_dir: &Path,
-    load: &str,
-    truth: &TruthSource,
-    opts: &ScoreOptions,
-    par: Par,
-) -> Result<(), String> {
-    let dir = run_dir.join(&out.item);
-    let json_path = dir.join("symmetries.json");
+/// An item folder's `symmetries.json` (schema 1).
+///
+/// # Errors
+/// The file is missing (the item failed), not JSON, or of another schema: a message naming it.
+pub fn read_symmetries(item_dir: &Path) -> Result<serde_json::Value, String> {
+    let json_path = item_dir.join("symmetries.json");
     let text = std::fs::read_to_string(&json_path).map_err(|e| {
         format!(
             "cannot read {} (did the item fail?): {e}",
@@ -220,8 +216,15 @@ fn evaluate_into(
             doc["schema"]
         ));
     }
-    let syms = doc["symmetries"].as_array().cloned().unwrap_or_default();
-    out.symmetries = syms.len();
+    Ok(doc)
+}
+
+/// The cleaning a run's `load` node applied, from its params as `run.json` records them, so
+/// that a mesh loaded again is numbered as the run's was.
+///
+/// # Errors
+/// The params do not parse.
+pub fn clean_options(load: &str) -> Result<CleanOptions, String> {
     let params: LoadParams = ron::from_str(load)
         .map_err(|e| format!("the run's load params `{load}` do not parse: {e}"))?;
     let mut clean = CleanOptions {
@@ -231,6 +234,22 @@ fn evaluate_into(
     if let Some(r) = params.degenerate_ratio {
         clean.degenerate_ratio = r;
     }
+    Ok(clean)
+}
+
+fn evaluate_into(
+    out: &mut ItemEval,
+    run_dir: &Path,
+    load: &str,
+    truth: &TruthSource,
+    opts: &ScoreOptions,
+    par: Par,
+) -> Result<(), String> {
+    let dir = run_dir.join(&out.item);
+    let doc = read_symmetries(&dir)?;
+    let syms = doc["symmetries"].as_array().cloned().unwrap_or_default();
+    out.symmetries = syms.len();
+    let clean = clean_options(load)?;
     let loaded =
         load_mesh(&out.source, &ReadOptions::default(), &clean).map_err(|e| e.to_string())?;
     let n_source = loaded.report.source_vertices;

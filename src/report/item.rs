@@ -5,9 +5,9 @@
 
 use std::path::Path;
 
-use symflow_stages::adapters::LoadParams;
-use symflow_stages::mesh::{CleanOptions, Mesh, ReadOptions};
+use symflow_stages::mesh::{Mesh, ReadOptions};
 
+use crate::eval::{clean_options, read_symmetries};
 use crate::input::load_mesh;
 
 /// A symmetry of an item.
@@ -53,31 +53,8 @@ pub struct ItemView {
 /// source mesh gone, a map of the wrong length.
 pub fn load_item(run_dir: &Path, name: &str, source: &str, load: &str) -> Result<ItemView, String> {
     let dir = run_dir.join(name);
-    let json_path = dir.join("symmetries.json");
-    let text = std::fs::read_to_string(&json_path).map_err(|e| {
-        format!(
-            "cannot read {} (did the item fail?): {e}",
-            json_path.display()
-        )
-    })?;
-    let doc: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| format!("{}: not JSON: {e}", json_path.display()))?;
-    if doc["schema"] != 1 {
-        return Err(format!(
-            "{}: schema {} (this symflow reads 1)",
-            json_path.display(),
-            doc["schema"]
-        ));
-    }
-    let params: LoadParams =
-        ron::from_str(load).map_err(|e| format!("the run's load params `{load}`: {e}"))?;
-    let mut clean = CleanOptions {
-        components: params.components,
-        ..Default::default()
-    };
-    if let Some(r) = params.degenerate_ratio {
-        clean.degenerate_ratio = r;
-    }
+    let doc = read_symmetries(&dir)?;
+    let clean = clean_options(load)?;
     let loaded = load_mesh(source, &ReadOptions::default(), &clean).map_err(|e| e.to_string())?;
     let kept = &loaded.report.kept_vertices;
     let mut of_source = vec![None; loaded.report.source_vertices];

@@ -3,7 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::support::{eigs_pipeline, item_outputs, json_vec, run_cmd, succeed, symflow};
+use crate::support::{
+    eigs_pipeline, files_below, item_outputs, json_vec, run_cmd, succeed, symflow,
+};
 use std::process::{Command, Output};
 
 fn scratch(name: &str) -> PathBuf {
@@ -241,7 +243,7 @@ fn sigkill_mid_batch_then_rerun_finishes_without_recomputing_finished_items() {
         items.len()
     );
     // No temp files left behind by the finished writes of the second run.
-    let stray: Vec<PathBuf> = walk(&cache)
+    let stray: Vec<PathBuf> = files_below(&cache)
         .into_iter()
         .filter(|p| {
             p.file_name()
@@ -252,21 +254,6 @@ fn sigkill_mid_batch_then_rerun_finishes_without_recomputing_finished_items() {
         })
         .collect();
     assert!(stray.is_empty(), "{stray:?}");
-}
-
-fn walk(d: &Path) -> Vec<PathBuf> {
-    let mut v = Vec::new();
-    if let Ok(rd) = std::fs::read_dir(d) {
-        for e in rd {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                v.extend(walk(&p));
-            } else {
-                v.push(p);
-            }
-        }
-    }
-    v
 }
 
 #[test]

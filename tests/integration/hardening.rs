@@ -34,18 +34,6 @@ fn symflow(args: &[&std::ffi::OsStr]) -> Output {
         .unwrap()
 }
 
-fn every_file(d: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    for e in std::fs::read_dir(d).unwrap() {
-        let p = e.unwrap().path();
-        if p.is_dir() {
-            out.extend(every_file(&p));
-        }
-        out.push(p);
-    }
-    out
-}
-
 #[test]
 fn hostile_file_names_stay_inside_out_and_never_collide() {
     let d = scratch("names");
@@ -116,7 +104,7 @@ fn hostile_file_names_stay_inside_out_and_never_collide() {
         assert!(!symflow::engine::items::RESERVED.contains(&it.as_str()));
     }
     // Nothing was written outside --out.
-    let outside: Vec<PathBuf> = every_file(&d)
+    let outside: Vec<PathBuf> = crate::support::paths_below(&d, true)
         .into_iter()
         .filter(|p| !p.starts_with(&out) && !p.starts_with(&meshes) && p != &pipe)
         .collect();

@@ -10,7 +10,7 @@ use std::process::Command;
 use symflow::report::colour::symmetry_colours;
 use symflow::stages::mesh::parse_ply_coloured;
 
-use crate::support::{scratch, succeed, symflow};
+use crate::support::{files_below, scratch, succeed, symflow};
 
 /// `symflow run default ITEMS --out DIR/run --report`, once per test.
 fn run_with_report(name: &str, items: &[&str]) -> PathBuf {
@@ -39,25 +39,11 @@ fn references(html: &str) -> Vec<String> {
         .collect()
 }
 
-/// Every file under `dir`.
-fn files(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.is_dir() {
-            out.extend(files(&p));
-        } else {
-            out.push(p);
-        }
-    }
-    out
-}
-
 #[test]
 fn a_run_report_references_only_its_own_files_and_draws_every_symmetry() {
     let run = run_with_report("creature", &["builtin:creature"]);
     let rep = run.join("report");
-    let pages: Vec<PathBuf> = files(&rep)
+    let pages: Vec<PathBuf> = files_below(&rep)
         .into_iter()
         .filter(|p| p.extension().is_some_and(|e| e == "html"))
         .collect();

@@ -214,3 +214,24 @@ pub fn json_vec<'a, T>(
         .map(|x| f(x).unwrap_or_else(|| panic!("unexpected member {x} in {v}")))
         .collect()
 }
+
+/// Every file below `dir` (folders descended into, not listed; a missing `dir` has none).
+pub fn files_below(dir: &Path) -> Vec<PathBuf> {
+    paths_below(dir, false)
+}
+
+/// Every path below `dir`: files, and the folders too when `folders`.
+pub fn paths_below(dir: &Path, folders: bool) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).into_iter().flatten() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            out.extend(paths_below(&p, folders));
+            if !folders {
+                continue;
+            }
+        }
+        out.push(p);
+    }
+    out
+}
