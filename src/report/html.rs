@@ -109,6 +109,61 @@ pub fn symmetry_space_svg(points: &[SpacePoint]) -> String {
     svg + "</svg>"
 }
 
+/// The mean cumulative error curve of symmetry 0 per dataset (fraction of ground-truth pairs
+/// with error ≤ t, for t in 0 … 0.25) as an inline SVG line chart with a legend.
+pub fn curves_svg(datasets: &[DatasetSummary]) -> String {
+    const PALETTE: [&str; 6] = [
+        "#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e", "#e6ab02",
+    ];
+    let (w, h, l, b) = (520.0, 300.0, 45.0, 35.0);
+    let x = |t: f64| l + t / 0.25 * (w - l - 140.0);
+    let y = |f: f64| (h - b) - f.clamp(0.0, 1.0) * (h - b - 10.0);
+    let mut svg = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" role=\"img\">\
+         <rect x=\"{l}\" y=\"10\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#999\"/>",
+        x(0.25) - l,
+        h - b - 10.0
+    );
+    for i in 0..=5 {
+        let t = 0.05 * f64::from(i);
+        let f = 0.2 * f64::from(i);
+        let _ = write!(
+            svg,
+            "<text x=\"{:.1}\" y=\"{}\" font-size=\"10\" text-anchor=\"middle\">{t:.2}</text>\
+             <text x=\"{}\" y=\"{:.1}\" font-size=\"10\" text-anchor=\"end\">{f:.1}</text>",
+            x(t),
+            h - b + 14.0,
+            l - 4.0,
+            y(f) + 3.0
+        );
+    }
+    let _ = write!(
+        svg,
+        "<text x=\"{:.1}\" y=\"{}\" font-size=\"11\" text-anchor=\"middle\">geodesic error / √area</text>",
+        x(0.125),
+        h - 4.0
+    );
+    for (k, d) in datasets.iter().filter(|d| d.scored > 0).enumerate() {
+        let c = PALETTE[k % PALETTE.len()];
+        let pts: Vec<String> = d
+            .curve
+            .iter()
+            .filter(|(t, f)| t.is_finite() && f.is_finite())
+            .map(|(t, f)| format!("{:.1},{:.1}", x(*t), y(*f)))
+            .collect();
+        let _ = write!(
+            svg,
+            "<polyline points=\"{}\" fill=\"none\" stroke=\"{c}\" stroke-width=\"2\"/>\
+             <text x=\"{:.1}\" y=\"{}\" font-size=\"11\" fill=\"{c}\">{}</text>",
+            pts.join(" "),
+            x(0.25) + 8.0,
+            24.0 + 16.0 * k as f64,
+            esc(&d.dataset)
+        );
+    }
+    svg + "</svg>"
+}
+
 /// The index page.
 pub fn index(
     run: &str,
@@ -201,6 +256,11 @@ pub fn index(
             );
         }
         b.push_str("</tbody></table>");
+        let _ = write!(
+            b,
+            "<p>Symmetry 0's mean cumulative error curve per dataset.</p>{}",
+            curves_svg(datasets)
+        );
     }
     b.push_str(
         "<h2>Stage timings</h2><table class=\"sortable\"><thead><tr><th class=\"l\">node</th>\
