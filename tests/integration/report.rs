@@ -288,4 +288,5 @@ fn the_index_shows_what_symflow_eval_kept_beside_the_run() {
         "symmetry 0's mean error {mean:.4}"
     );
     assert!(index.contains(">tosca_5k<"), "the dataset row");
+    assert_eq!(index.matches("<polyline").count(), 1, "one curve for the one scored dataset");
 }
