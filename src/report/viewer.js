@@ -3,8 +3,8 @@
 // starts from the renders' side view, coloured as they are (a point and its image share a
 // colour: the midpoint of the two in the bounding box as RGB; grey outside the region, dark
 // on the fixed set). Drag to rotate, wheel to zoom, click a vertex to mark it (red) and its
-// image under the chosen symmetry (blue). Sets document.body.dataset.viewer to "drawn"
-// after the first frame.
+// image under the chosen symmetry (blue); `#pick=V&sym=ID` in the address does the same on
+// load. Sets document.body.dataset.viewer to "drawn" after the first frame.
 (function () {
   const item = window.SYMFLOW_ITEM, canvas = document.getElementById('view');
   if (!item || !canvas) return;
@@ -124,5 +124,10 @@
     }
     if (best !== null) { picked = best; draw(); }
   }
+  // A link may name a vertex: `#pick=V` (and `&sym=ID`) marks it and its image on load.
+  const hash = new URLSearchParams(location.hash.slice(1));
+  if (select && hash.has('sym')) { select.value = hash.get('sym'); recolour(); }
+  const v0 = parseInt(hash.get('pick'), 10);
+  if (v0 >= 0 && v0 < n) picked = v0;
   draw();
 })();

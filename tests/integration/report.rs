@@ -233,6 +233,24 @@ fn the_pages_load_in_headless_chromium_with_every_image_and_a_drawn_view() {
             );
         }
     }
+    // A picked vertex shows its image under the chosen symmetry: the creature's mirror sends
+    // vertex 0 to the vertex symmetry-0.map names.
+    let image: i64 = std::fs::read_to_string(run.join("creature/symmetry-0.map"))
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let link = PathBuf::from(format!(
+        "{}#pick=0&sym=0",
+        rep.join("items/creature.html").display()
+    ));
+    let (dom, _) = browse(&bin, &profile, &link, &["--dump-dom".into()]);
+    assert!(
+        dom.contains(&format!("vertex 0 → vertex {image}")),
+        "the pick of vertex 0 does not show its image {image}"
+    );
     // The WebGL canvas drew something: its part of a screenshot is not one flat colour.
     let shot = run.join("item.png");
     browse(
@@ -288,5 +306,9 @@ fn the_index_shows_what_symflow_eval_kept_beside_the_run() {
         "symmetry 0's mean error {mean:.4}"
     );
     assert!(index.contains(">tosca_5k<"), "the dataset row");
-    assert_eq!(index.matches("<polyline").count(), 1, "one curve for the one scored dataset");
+    assert_eq!(
+        index.matches("<polyline").count(),
+        1,
+        "one curve for the one scored dataset"
+    );
 }
