@@ -154,9 +154,14 @@ fn draw_item(
     opts: &ReportOptions,
 ) -> Result<(bool, Vec<SymmetrySection>), ReportError> {
     let dir = out.join("items").join(&v.name);
-    let ro = |px| RenderOptions {
-        size: (px, px),
-        ..RenderOptions::default()
+    // One render of the mesh in `colours` seen along `view`, `px` square, as PNG bytes.
+    let png = |colours: &[[u8; 3]], view: View, px: usize| {
+        let opts = RenderOptions {
+            size: (px, px),
+            ..RenderOptions::default()
+        };
+        let img = render(&v.mesh.positions, &v.mesh.faces, colours, view, &opts);
+        img.png().expect("png of a well-formed image")
     };
     let [side, three_quarter] = View::principal(&v.mesh.positions);
     let mut sections = Vec::new();
@@ -164,18 +169,8 @@ fn draw_item(
         let colours = symmetry_colours(&v.mesh.positions, &s.map, 0.01);
         let mut renders = Vec::new();
         for (tag, view) in [("side", side), ("three-quarter", three_quarter)] {
-            let img = render(
-                &v.mesh.positions,
-                &v.mesh.faces,
-                &colours,
-                view,
-                &ro(opts.render_px),
-            );
             let file = format!("s{}-{tag}.png", s.id());
-            write(
-                &dir.join(&file),
-                &img.png().expect("png of a well-formed image"),
-            )?;
+            write(&dir.join(&file), &png(&colours, view, opts.render_px))?;
             renders.push(format!("{}/{file}", v.name));
         }
         let heatmap_file = match &s.fmap {
@@ -198,16 +193,9 @@ fn draw_item(
         .symmetries
         .first()
         .map_or(grey, |s| symmetry_colours(&v.mesh.positions, &s.map, 0.01));
-    let thumb = render(
-        &v.mesh.positions,
-        &v.mesh.faces,
-        &thumb_colours,
-        three_quarter,
-        &ro(opts.thumb_px),
-    );
     write(
         &out.join("thumbs").join(format!("{}.png", v.name)),
-        &thumb.png().expect("png"),
+        &png(&thumb_colours, three_quarter, opts.thumb_px),
     )?;
     if opts.viewer {
         write(&dir.join("data.js"), viewer_data(v).as_bytes())?;

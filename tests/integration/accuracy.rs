@@ -259,13 +259,7 @@ fn eval_finds_every_ground_truth_format_of_the_shared_data() {
             .arg(&out)
             .args(["--no-cache", "-q"]),
     );
-    let ev = succeed(
-        symflow()
-            .args(["--threads", "2", "eval"])
-            .arg(&out)
-            .args(["--format", "json"]),
-    );
-    let j: serde_json::Value = serde_json::from_slice(&ev.stdout).unwrap();
+    let j = crate::support::eval_json(&out);
     let items = j["items"].as_array().unwrap();
     assert_eq!(items.len(), meshes.len());
     for it in items {

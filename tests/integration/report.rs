@@ -285,13 +285,7 @@ fn the_index_shows_what_symflow_eval_kept_beside_the_run() {
     };
     let mesh = data.join("tosca_5k/meshes/cat0.off");
     let run = run_with_report("eval", &[mesh.to_str().unwrap()]);
-    let o = succeed(
-        symflow()
-            .args(["--threads", "2", "eval"])
-            .arg(&run)
-            .args(["--format", "json"]),
-    );
-    let printed: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let printed = crate::support::eval_json(&run);
     let kept: serde_json::Value =
         serde_json::from_slice(&std::fs::read(run.join("eval.json")).unwrap()).unwrap();
     assert_eq!(printed, kept, "eval.json is what --format json prints");

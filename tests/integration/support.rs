@@ -235,3 +235,14 @@ pub fn paths_below(dir: &Path, folders: bool) -> Vec<PathBuf> {
     }
     out
 }
+
+/// `symflow --threads 2 eval RUN --format json`, parsed (a test failure unless it succeeds).
+pub fn eval_json(run: &Path) -> serde_json::Value {
+    let o = succeed(
+        symflow()
+            .args(["--threads", "2", "eval"])
+            .arg(run)
+            .args(["--format", "json"]),
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
