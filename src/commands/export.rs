@@ -75,7 +75,7 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
             ))
         })?;
     if args.what.as_deref() == Some("colored") || args.symmetry.is_some() {
-        return export_coloured(args, item);
+        return export_coloured(args);
     }
     let node = &item["nodes"][&args.node];
     if node.is_null() {
@@ -167,7 +167,7 @@ pub fn item_dir(run_dir: &Path, item: &str) -> PathBuf {
 
 /// `--what colored --symmetry ID --format ply`: the item's mesh with the report's colouring of
 /// one symmetry, as a binary PLY (to `--output`, which a binary file needs).
-fn export_coloured(args: &ExportArgs, item: &serde_json::Value) -> anyhow::Result<()> {
+fn export_coloured(args: &ExportArgs) -> anyhow::Result<()> {
     let (Some("colored"), Some(id), "ply", Some(path)) = (
         args.what.as_deref(),
         args.symmetry,
@@ -179,13 +179,18 @@ fn export_coloured(args: &ExportArgs, item: &serde_json::Value) -> anyhow::Resul
                 .into(),
         ));
     };
-    let source = item["source"].as_str().unwrap_or_default();
-    let load = item["nodes"]
-        .as_object()
-        .and_then(|n| n.values().find(|n| n["kind"] == "load"))
-        .and_then(|n| n["params"].as_str())
-        .unwrap_or("()");
-    let view = crate::report::item::load_item(&args.run_dir, &args.item, source, load)
+    // The item's source and load params as `eval` and `report` read them.
+    let (name, source, load) = crate::eval::run_items(&args.run_dir)?
+        .into_iter()
+        .find(|(name, _, _)| *name == args.item)
+        .ok_or_else(|| {
+            usage(format!(
+                "no item `{}` in {}",
+                args.item,
+                args.run_dir.display()
+            ))
+        })?;
+    let view = crate::report::item::load_item(&args.run_dir, &name, &source, &load)
         .map_err(anyhow::Error::msg)?;
     let sym = view
         .symmetries
