@@ -3,7 +3,7 @@
 use clap::{Parser, Subcommand};
 use symflow::commands::{
     bench_compare, bench_eigs, bench_engine, bench_paper, bench_render, cache, eigs, eval, export,
-    report, run,
+    merge, report, run,
 };
 use symflow::exit;
 
@@ -46,8 +46,21 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Runs a pipeline over meshes, resuming from checkpoints: only what has no valid
-    /// checkpoint is computed.
-    Run(run::PipelineArgs),
+    /// checkpoint is computed. With --shard or --schedule claim, one of many processes
+    /// sharing the store and OUT (see docs/cluster.md).
+    Run {
+        #[command(flatten)]
+        args: run::PipelineArgs,
+        #[command(flatten)]
+        scale: run::ScaleArgs,
+    },
+    /// Gathers the parts of a sharded or claimed run (run.shard-*.json, run.claim-*.json and
+    /// their traces) into one run.json and trace.tsv, and writes the batch-level symmetry
+    /// space (symmetry-space.json). `eval` and `report` gather by themselves when needed.
+    Merge {
+        /// The shared --out folder of the run's processes.
+        run_dir: std::path::PathBuf,
+    },
     /// Prints, for each item and node, whether it would be a cache hit or run, and why;
     /// runs nothing.
     Plan(run::PipelineArgs),
@@ -173,7 +186,8 @@ fn main() {
         faer::Par::rayon(threads)
     };
     let result = match &cli.command {
-        Command::Run(args) => match run::run(args, threads, par, cli.quiet) {
+        Command::Merge { run_dir } => merge::run(run_dir, cli.quiet),
+        Command::Run { args, scale } => match run::run(args, scale, threads, par, cli.quiet) {
             Ok(true) => Ok(()),
             Ok(false) => std::process::exit(exit::FAILURE),
             Err(e) => Err(e),

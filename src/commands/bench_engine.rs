@@ -58,7 +58,7 @@ fn args(
 
 fn timed(a: &PipelineArgs, par: faer::Par) -> anyhow::Result<f64> {
     let t = Instant::now();
-    if !run_pipeline(a, 1, par, true)? {
+    if !run_pipeline(a, &Default::default(), 1, par, true)? {
         anyhow::bail!(
             "the benchmark run failed; see {}",
             a.out.join("run.json").display()

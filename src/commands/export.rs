@@ -54,10 +54,7 @@ fn usage(msg: String) -> anyhow::Error {
 /// Unknown item/node, a missing or invalid checkpoint, an unsupported combination.
 pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
     let manifest_path = args.run_dir.join("run.json");
-    let manifest: serde_json::Value = serde_json::from_slice(
-        &std::fs::read(&manifest_path)
-            .with_context(|| format!("cannot read {}", manifest_path.display()))?,
-    )?;
+    let manifest = crate::engine::manifest::read_run(&args.run_dir)?;
     let items = manifest["items"].as_array().cloned().unwrap_or_default();
     let item = items
         .iter()

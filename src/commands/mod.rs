@@ -9,6 +9,7 @@ pub mod cache;
 pub mod eigs;
 pub mod eval;
 pub mod export;
+pub mod merge;
 pub mod outputs;
 pub mod report;
 pub mod run;

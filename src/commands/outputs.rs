@@ -3,7 +3,8 @@
 
 use std::io::Write as _;
 use std::path::Path;
-use std::sync::atomic::{AtomicU64, Ordering};
+
+use crate::store::write_atomic;
 
 use symflow_stages::characterize::SymmetryReport;
 use symflow_stages::fmap::{Origin, SymmetryKind};
@@ -11,84 +12,6 @@ use symflow_stages::stage::Artifact;
 
 /// Version of the `symmetries.json` schema.
 pub const SYMMETRIES_SCHEMA: u32 = 1;
-
-static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
-
-/// Writes `bytes` to `path` through a temp file `.<name>.tmp-<pid>-<n>` beside it and a
-/// rename; the temp file is removed when the write fails. A process killed between the two
-/// leaves the temp file behind: [`sweep_stale_temps`] collects it.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| std::io::Error::other(format!("{} names no file", path.display())))?;
-    let tmp = path.with_file_name(format!(
-        ".{}.tmp-{}-{}",
-        name.to_string_lossy(),
-        std::process::id(),
-        TMP_COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let r = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
-    if r.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    r
-}
-
-/// The writer's pid of a temp file name of [`write_atomic`] (`.<name>.tmp-<pid>-<n>`), or of
-/// the earlier form `<stem>.tmp-<pid>`; `None` for any other name.
-fn temp_writer(file_name: &str) -> Option<u32> {
-    let number = |t: &str| !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit());
-    let (_, tail) = file_name.rsplit_once(".tmp-")?;
-    let pid = match tail.split_once('-') {
-        Some((pid, n)) if file_name.starts_with('.') && number(n) => pid,
-        Some(_) => return None,
-        None => tail,
-    };
-    number(pid).then(|| pid.parse().ok()).flatten()
-}
-
-/// Whether the process `pid` that wrote a temp file modified at `modified` is gone: never for
-/// this process; by `/proc` where there is one; else when the file is over an hour old (as `cache gc`).
-fn writer_gone(pid: u32, modified: std::time::SystemTime) -> bool {
-    if pid == std::process::id() {
-        return false;
-    }
-    if Path::new("/proc/self").exists() {
-        return !Path::new("/proc").join(pid.to_string()).exists();
-    }
-    modified
-        .elapsed()
-        .is_ok_and(|age| age > crate::store::STALE_TEMP_AGE)
-}
-
-/// Removes from `dir` the temp files of [`write_atomic`] left by processes that are gone (a
-/// run killed between a write and its rename); temp files of live writers stay. Returns how
-/// many were removed; each is logged. A missing `dir` removes none.
-///
-/// # Errors
-/// I/O errors reading `dir` or removing a file.
-pub fn sweep_stale_temps(dir: &Path) -> std::io::Result<usize> {
-    let entries = match std::fs::read_dir(dir) {
-        Ok(e) => e,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
-        Err(e) => return Err(e),
-    };
-    let mut removed = 0;
-    for entry in entries {
-        let entry = entry?;
-        let name = entry.file_name();
-        let Some(pid) = temp_writer(&name.to_string_lossy()) else {
-            continue;
-        };
-        let meta = entry.metadata()?;
-        if meta.is_file() && writer_gone(pid, meta.modified()?) {
-            std::fs::remove_file(entry.path())?;
-            tracing::info!(file = %entry.path().display(), pid, "removed a temp file of a killed run");
-            removed += 1;
-        }
-    }
-    Ok(removed)
-}
 
 /// The `symmetries.json` document of `report` for mesh `mesh` (the item name) read from
 /// `source` (a path or `builtin:NAME`). Vertex numbers (pairs, maps) are the source file's.

@@ -9,12 +9,16 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use crate::engine::exec::{execute, Event, ExecOptions, Item, NodeOutcome, Status};
+use crate::engine::claims::{ClaimOptions, Claims};
+use crate::engine::exec::{execute, Event, ExecOptions, Item, Status};
+use crate::engine::feed::{Feed, InOrder};
 use crate::engine::items::collect_items;
+use crate::engine::manifest::{self, status_word, Ledger, Part, Trace};
 use crate::engine::plan::{plan, split_struct, Override, Plan};
+use crate::engine::shard::{Shard, ShardError};
 use crate::engine::spec::Source;
 use crate::profile::Profile;
-use crate::store::{node_key, Miss, Record, Store};
+use crate::store::{node_key, Miss, Record, Store, StoreError};
 use crate::usage::PlanUsage;
 
 /// The default pipeline, embedded so that `symflow run` works from any folder.
@@ -90,16 +94,6 @@ pub fn load_plan(pipeline: &str, set: &[String], workers: usize) -> anyhow::Resu
     plan(source, &overrides, workers).map_err(|e| anyhow::anyhow!(PlanUsage(e.to_string())))
 }
 
-fn status_word(s: &Status) -> &'static str {
-    match s {
-        Status::Hit => "cached",
-        Status::Computed => "computed",
-        Status::Failed(_) => "failed",
-        Status::Skipped => "skipped",
-        Status::Cancelled => "cancelled",
-    }
-}
-
 /// Writes the outputs of an item's sink nodes into `dir`.
 fn write_item_outputs(
     dir: &Path,
@@ -108,7 +102,7 @@ fn write_item_outputs(
     outputs: &[Option<Arc<Record>>],
 ) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
-    super::outputs::sweep_stale_temps(dir)?;
+    crate::store::sweep_stale_temps(dir)?;
     for i in plan.sinks() {
         let Some(record) = &outputs[i] else { continue };
         let id = &plan.nodes[i].id;
@@ -126,58 +120,133 @@ fn write_item_outputs(
     Ok(())
 }
 
-fn manifest(
-    plan: &Plan,
-    profile: &Profile,
-    items: &[Item],
-    results: &[Option<Vec<NodeOutcome>>],
-) -> serde_json::Value {
-    let items_json: Vec<serde_json::Value> = items
-        .iter()
-        .zip(results)
-        .map(|(item, r)| {
-            let nodes: serde_json::Map<String, serde_json::Value> = plan
-                .nodes
-                .iter()
-                .enumerate()
-                .map(|(ni, n)| {
-                    let v = match r.as_ref().map(|r| &r[ni]) {
-                        Some(o) => serde_json::json!({
-                            "status": status_word(&o.status),
-                            "cache_hit": o.status == Status::Hit,
-                            "key": o.key,
-                            "kind": n.stage.kind(),
-                            "stage_version": n.stage.version(),
-                            "params": n.stage.canonical_params(),
-                            "input_digests": o.input_digests,
-                            "wall_s": o.wall_s,
-                            "attempts": o.attempts,
-                            "miss_reason": o.miss_reason,
-                            "error": match &o.status { Status::Failed(e) => Some(e.clone()), _ => None },
-                        }),
-                        None => serde_json::json!({"status": "pending"}),
-                    };
-                    (n.id.clone(), v)
-                })
-                .collect();
-            serde_json::json!({"item": item.name, "source": item.location(), "source_digest": item.digest, "nodes": nodes})
-        })
-        .collect();
-    serde_json::json!({
-        "schema": 1,
-        "pipeline": plan.source.name,
-        "pipeline_digest": plan.digest,
-        "profile": profile,
-        "items": items_json,
-    })
+/// How the items of a run are split among processes (`run` only).
+#[derive(Clone, Debug, Default, clap::Args)]
+pub struct ScaleArgs {
+    /// Run only static shard I of N (0-based): the items whose source content hash falls in
+    /// it, so renaming or reordering inputs moves nothing. `auto` reads the shard from a Slurm
+    /// job array (SLURM_ARRAY_TASK_ID, _MIN, _COUNT) or a Kubernetes Indexed Job
+    /// (JOB_COMPLETION_INDEX with --shards). A shard writes run.shard-I.json and
+    /// trace.shard-I.tsv; `symflow merge OUT` gathers the shards.
+    #[arg(long, value_name = "I/N|auto", conflicts_with = "schedule")]
+    pub shard: Option<String>,
+    /// With `--shard auto` on Kubernetes: the number of shards (the Indexed Job's
+    /// completions); also read from SYMFLOW_SHARDS.
+    #[arg(long, value_name = "N", requires = "shard")]
+    pub shards: Option<usize>,
+    /// `claim`: take items one at a time through claim files in OUT/claims, shared with
+    /// every other process of the run (for uneven items); writes run.claim-W.json.
+    #[arg(long, value_enum, value_name = "HOW")]
+    pub schedule: Option<Schedule>,
+    /// With `--schedule claim`: a claim not renewed for this long belongs to a dead process
+    /// and is taken over (renewed every quarter of it while the item runs).
+    #[arg(long, value_parser = parse_duration, default_value = "120s", value_name = "DURATION")]
+    pub lease: std::time::Duration,
+    /// With `--schedule claim`: this process's name in its manifest (default: host-pid;
+    /// a rerun with the same name replaces that manifest).
+    #[arg(long, value_name = "NAME")]
+    pub worker: Option<String>,
 }
 
-/// Runs `symflow run`. Returns whether every item succeeded.
+/// How a process picks its items.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Schedule {
+    /// Claim the next unclaimed item (dynamic, with leases).
+    Claim,
+}
+
+/// Parses `90s`, `2m`, `500ms` or a number of seconds.
 ///
 /// # Errors
-/// Plan errors, unusable cache or output folder.
+/// Anything else, or a zero duration.
+pub fn parse_duration(s: &str) -> Result<std::time::Duration, String> {
+    let t = s.trim();
+    let (num, unit) = t
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .map_or((t, "s"), |i| t.split_at(i));
+    let x: f64 = num
+        .parse()
+        .map_err(|_| format!("`{s}` is not a duration (e.g. 90s, 2m, 500ms)"))?;
+    let secs = match unit {
+        "ms" => x / 1000.0,
+        "s" => x,
+        "m" => x * 60.0,
+        "h" => x * 3600.0,
+        _ => return Err(format!("`{s}`: unknown unit {unit} (ms, s, m, h)")),
+    };
+    if !(secs > 0.0) || !secs.is_finite() {
+        return Err(format!("`{s}`: a duration must be positive"));
+    }
+    Ok(std::time::Duration::from_secs_f64(secs))
+}
+
+/// The part of the run this process does, and the items it knows it runs from the start.
+fn choose_part(scale: &ScaleArgs, items: &[Item]) -> anyhow::Result<(Part, Vec<bool>)> {
+    let usage = |e: String| anyhow::anyhow!(PlanUsage(e));
+    if scale.schedule == Some(Schedule::Claim) {
+        let worker = match &scale.worker {
+            Some(w) => crate::engine::items::safe_name(w),
+            None => format!("{}-{}", crate::provenance::hostname(), std::process::id()),
+        };
+        return Ok((Part::Claim(worker), vec![false; items.len()]));
+    }
+    if scale.worker.is_some() {
+        return Err(usage("--worker names a process of --schedule claim".into()));
+    }
+    let shard = match scale.shard.as_deref() {
+        None => return Ok((Part::Whole, vec![true; items.len()])),
+        Some("auto") => Shard::from_env(&|k| std::env::var(k).ok(), scale.shards),
+        Some(s) if scale.shards.is_some() => Err(ShardError::Syntax(format!(
+            "{s} with --shards (give --shard auto, or I/N alone)"
+        ))),
+        Some(s) => Shard::parse(s),
+    }
+    .map_err(|e| usage(e.to_string()))?;
+    let mine: Vec<bool> = items.iter().map(|i| shard.contains(&i.digest)).collect();
+    tracing::info!(
+        shard = %format!("{}/{}", shard.index, shard.count),
+        items = mine.iter().filter(|&&m| m).count(),
+        of = items.len(),
+        "running one shard"
+    );
+    Ok((Part::Shard(shard), mine))
+}
+
+/// Stops the run on Ctrl-C (at the second, at once).
+fn cancel_on_ctrl_c() -> Arc<AtomicBool> {
+    let cancel = Arc::new(AtomicBool::new(false));
+    let c = cancel.clone();
+    let _ = ctrlc::set_handler(move || {
+        if c.swap(true, std::sync::atomic::Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("symflow: interrupted; finishing the running stages (Ctrl-C again to quit now)");
+    });
+    cancel
+}
+
+/// Opens the run's store (none with `--no-cache`); a store where renames are not atomic is
+/// a usage error.
+fn open_store(args: &PipelineArgs, profile: &Profile) -> anyhow::Result<Option<Store>> {
+    if args.no_cache {
+        return Ok(None);
+    }
+    match Store::open(&profile.cache_dir(args.cache.as_deref())) {
+        Ok(s) => Ok(Some(s)),
+        Err(e @ StoreError::NoAtomicRename { .. }) => {
+            Err(anyhow::anyhow!(PlanUsage(e.to_string())))
+        }
+        Err(e) => Err(anyhow::Error::msg(e)),
+    }
+}
+
+/// Runs `symflow run`. Returns whether every item this process ran succeeded.
+///
+/// # Errors
+/// Plan errors, bad shard or schedule options, an unusable cache or output folder.
 pub fn run(
     args: &PipelineArgs,
+    scale: &ScaleArgs,
     threads: usize,
     par: faer::Par,
     quiet: bool,
@@ -204,47 +273,51 @@ pub fn run(
     }
     let items = collect_items(&args.inputs, profile.max_file_bytes)
         .map_err(|e| anyhow::anyhow!(PlanUsage(e)))?;
-    let store = if args.no_cache {
-        None
-    } else {
-        Some(Store::open(&profile.cache_dir(args.cache.as_deref())).map_err(anyhow::Error::msg)?)
-    };
+    let (part, mine) = choose_part(scale, &items)?;
+    let store = open_store(args, &profile)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
-    super::outputs::sweep_stale_temps(&args.out)
+    crate::store::sweep_stale_temps(&args.out)
         .with_context(|| format!("cannot clean the output folder {}", args.out.display()))?;
-    let cancel = Arc::new(AtomicBool::new(false));
-    {
-        let c = cancel.clone();
-        let _ = ctrlc::set_handler(move || {
-            if c.swap(true, std::sync::atomic::Ordering::SeqCst) {
-                std::process::exit(130);
-            }
-            eprintln!(
-                "symflow: interrupted; finishing the running stages (Ctrl-C again to quit now)"
-            );
-        });
-    }
+    let max_memory = args.max_memory.or(profile.max_memory);
     let opts = ExecOptions {
-        jobs: args.jobs.unwrap_or(profile.jobs).max(1),
+        jobs,
         par,
         force: args.force.iter().cloned().collect::<HashSet<_>>(),
-        cancel,
-        max_memory: args.max_memory.or(profile.max_memory),
-        estimates: if args.max_memory.or(profile.max_memory).is_some() {
+        cancel: cancel_on_ctrl_c(),
+        max_memory,
+        estimates: if max_memory.is_some() {
             crate::engine::memory::estimates(&items)
         } else {
             Vec::new()
         },
     };
-    let mut trace = std::io::BufWriter::new(std::fs::File::create(args.out.join("trace.tsv"))?);
-    writeln!(
-        trace,
-        "item\tnode\tkind\tstatus\tcache_hit\tkey\twall_s\tattempts\tpeak_rss_mb\terror"
-    )?;
-    let mut results: Vec<Option<Vec<NodeOutcome>>> = vec![None; items.len()];
+    let claims = match &part {
+        Part::Claim(_) => Some(
+            Claims::new(
+                &items,
+                ClaimOptions {
+                    out: args.out.clone(),
+                    lease: scale.lease,
+                    plan_digest: plan.digest.clone(),
+                },
+            )
+            .map_err(anyhow::Error::msg)?,
+        ),
+        _ => None,
+    };
+    let trace_path = args.out.join(part.trace_name());
+    let mut trace = Trace::create(&trace_path)
+        .with_context(|| format!("cannot write {}", trace_path.display()))?;
+    let profile_json = serde_json::to_value(&profile).expect("json");
+    let mut ledger = Ledger::new(&plan, profile_json, &items, part, mine.clone());
+    let n_mine = if claims.is_some() {
+        None
+    } else {
+        Some(mine.iter().filter(|&&m| m).count())
+    };
     let progress = crate::progress::Progress::new(
-        items.len(),
+        n_mine.unwrap_or(items.len()),
         &plan,
         quiet || !std::io::stderr().is_terminal(),
         quiet,
@@ -258,109 +331,142 @@ pub fn run(
         items = items.len(),
         "run started"
     );
-    execute(&plan, &items, store.as_ref(), &opts, &mut |e| match e {
-        Event::Started { item, node } => progress.started(&items[item].name, &plan.nodes[node].id),
-        Event::Finished {
-            item,
-            node,
-            outcome,
-        } => {
-            let peak = crate::rss::peak_rss_bytes()
-                .map_or(String::new(), |b| format!("{:.0}", b as f64 / 1048576.0));
-            let err = match &outcome.status {
-                Status::Failed(e) => e.replace(['\t', '\n'], " "),
-                _ => String::new(),
-            };
-            let _ = writeln!(
-                trace,
-                "{}\t{}\t{}\t{}\t{}\t{}\t{:.4}\t{}\t{}\t{}",
-                items[item].name,
-                plan.nodes[node].id,
-                plan.nodes[node].stage.kind(),
-                status_word(&outcome.status),
-                outcome.status == Status::Hit,
-                outcome.key.as_deref().unwrap_or(""),
-                outcome.wall_s,
-                outcome.attempts,
-                peak,
-                err
-            );
-            progress.finished(
-                &items[item].name,
-                &plan.nodes[node].id,
-                status_word(&outcome.status),
-            );
-        }
-        Event::ItemDone {
-            item,
-            outcomes,
-            outputs,
-        } => {
-            if outcomes
-                .iter()
-                .all(|o| matches!(o.status, Status::Hit | Status::Computed))
-            {
-                if let Err(e) = write_item_outputs(
-                    &args.out.join(&items[item].name),
-                    &items[item],
-                    &plan,
-                    &outputs,
-                ) {
-                    write_error.get_or_insert(anyhow::anyhow!(
-                        "cannot write the outputs of {}: {e}",
-                        items[item].name
-                    ));
+    let mut in_order = InOrder::new((0..items.len()).filter(|&i| mine[i]).collect());
+    let mut claims = claims;
+    let renewer = claims.as_ref().map(Claims::renew_in_background);
+    let committer = claims.as_ref().map(Claims::committer);
+    let commit = || committer.iter().for_each(|c| c.commit());
+    let feed: &mut dyn Feed = match claims.as_mut() {
+        Some(c) => c,
+        None => &mut in_order,
+    };
+    let mut unsaved = false;
+    execute(
+        &plan,
+        &items,
+        store.as_ref(),
+        &opts,
+        feed,
+        &mut |e| match e {
+            Event::Idle => {
+                if unsaved && ledger.write(&args.out).is_ok() {
+                    commit();
+                    unsaved = false;
+                    last_manifest = Instant::now();
                 }
             }
-            results[item] = Some(outcomes);
-            let _ = trace.flush();
-            // The manifest is rewritten at most once a second (and at the end): rewriting it
-            // per item would cost O(items²) on large batches.
-            if last_manifest.elapsed().as_secs_f64() >= 1.0 {
-                let json = serde_json::to_vec_pretty(&manifest(&plan, &profile, &items, &results))
-                    .expect("json");
-                let _ = super::outputs::write_atomic(&args.out.join("run.json"), &json);
-                last_manifest = Instant::now();
+            Event::Started { item, node } => {
+                progress.started(&items[item].name, &plan.nodes[node].id)
             }
-            progress.item_done(&items[item].name);
-        }
-    });
+            Event::Finished {
+                item,
+                node,
+                outcome,
+            } => {
+                let n = &plan.nodes[node];
+                trace.row(&items[item].name, &n.id, n.stage.kind(), &outcome);
+                progress.finished(&items[item].name, &n.id, status_word(&outcome.status));
+            }
+            Event::ItemDone {
+                item,
+                outcomes,
+                outputs,
+            } => {
+                if outcomes
+                    .iter()
+                    .all(|o| matches!(o.status, Status::Hit | Status::Computed))
+                {
+                    if let Err(e) = write_item_outputs(
+                        &args.out.join(&items[item].name),
+                        &items[item],
+                        &plan,
+                        &outputs,
+                    ) {
+                        write_error.get_or_insert(anyhow::anyhow!(
+                            "cannot write the outputs of {}: {e}",
+                            items[item].name
+                        ));
+                    }
+                }
+                ledger.finish(item, outcomes);
+                let _ = trace.flush();
+                // The manifest is rewritten at most once a second (and at the end): rewriting it
+                // per item would cost O(items²) on large batches. Claims are marked done only
+                // once a manifest listing their items is on disk.
+                unsaved = true;
+                if last_manifest.elapsed().as_secs_f64() >= 1.0 {
+                    if ledger.write(&args.out).is_ok() {
+                        commit();
+                        unsaved = false;
+                    }
+                    last_manifest = Instant::now();
+                }
+                progress.item_done(&items[item].name);
+            }
+        },
+    );
     progress.finish();
     trace.flush()?;
-    let json =
-        serde_json::to_vec_pretty(&manifest(&plan, &profile, &items, &results)).expect("json");
-    super::outputs::write_atomic(&args.out.join("run.json"), &json)
-        .with_context(|| format!("cannot write {}", args.out.join("run.json").display()))?;
+    let manifest_path = args.out.join(ledger.part().manifest_name());
+    ledger
+        .write(&args.out)
+        .with_context(|| format!("cannot write {}", manifest_path.display()))?;
+    commit();
+    drop(claims);
+    if let Some(r) = renewer {
+        let _ = r.join();
+    }
+    if *ledger.part() == Part::Whole {
+        let space = manifest::symmetry_space(&args.out, &ledger.to_json());
+        crate::store::write_atomic(
+            &args.out.join(manifest::SPACE_JSON),
+            &serde_json::to_vec_pretty(&space).expect("json"),
+        )?;
+    }
     if let Some(e) = write_error {
         return Err(e);
     }
-    // Summary on stderr.
+    let done = summarize(&ledger, t0, args, quiet);
+    if args.report {
+        if *ledger.part() != Part::Whole {
+            tracing::warn!("--report is written by `symflow report` after `symflow merge` on a sharded run; skipped");
+        } else {
+            let opts = crate::report::ReportOptions::default();
+            crate::commands::report::report(
+                &args.out,
+                &args.out.join("report"),
+                &opts,
+                par,
+                quiet,
+            )?;
+        }
+    }
+    Ok(done)
+}
+
+/// Prints the summary line and the failures; whether every item this process ran succeeded.
+fn summarize(ledger: &Ledger<'_>, t0: Instant, args: &PipelineArgs, quiet: bool) -> bool {
     let mut failed = Vec::new();
-    let (mut hits, mut computed) = (0, 0);
-    for (item, r) in items.iter().zip(&results) {
-        for o in r.iter().flatten() {
+    let (mut hits, mut computed, mut ran, mut ok_items) = (0, 0, 0, 0);
+    for r in ledger.results().flatten() {
+        ran += 1;
+        let mut ok = true;
+        for o in r {
             match &o.status {
                 Status::Hit => hits += 1,
                 Status::Computed => computed += 1,
-                Status::Failed(e) => failed.push(e.clone()),
-                Status::Cancelled | Status::Skipped => {}
+                Status::Failed(e) => {
+                    failed.push(e.clone());
+                    ok = false;
+                }
+                Status::Cancelled | Status::Skipped => ok = false,
             }
         }
-        let _ = item;
+        ok_items += usize::from(ok);
     }
-    let ok_items = results
-        .iter()
-        .filter(|r| {
-            r.as_ref().is_some_and(|r| {
-                r.iter()
-                    .all(|o| matches!(o.status, Status::Hit | Status::Computed))
-            })
-        })
-        .count();
     if !quiet {
         eprintln!(
-            "symflow: {ok_items} of {} items done in {:.2}s ({computed} computed, {hits} from checkpoints); outputs in {}",
-            items.len(),
+            "symflow: {ok_items} of {ran} items done in {:.2}s ({computed} computed, {hits} from checkpoints); outputs in {}",
             t0.elapsed().as_secs_f64(),
             args.out.display()
         );
@@ -368,11 +474,7 @@ pub fn run(
     for f in &failed {
         eprintln!("symflow: error: {f}");
     }
-    if args.report {
-        let opts = crate::report::ReportOptions::default();
-        crate::commands::report::report(&args.out, &args.out.join("report"), &opts, par, quiet)?;
-    }
-    Ok(ok_items == items.len())
+    ok_items == ran
 }
 
 /// `symflow plan`: for each (item, node), hit or miss and why, without running anything.
@@ -386,9 +488,7 @@ pub fn explain(args: &PipelineArgs) -> anyhow::Result<()> {
         .map_err(|e| anyhow::anyhow!(PlanUsage(e)))?;
     let store =
         Store::open(&profile.cache_dir(args.cache.as_deref())).map_err(anyhow::Error::msg)?;
-    let previous: Option<serde_json::Value> = std::fs::read(args.out.join("run.json"))
-        .ok()
-        .and_then(|b| serde_json::from_slice(&b).ok());
+    let previous = crate::engine::manifest::read_run(&args.out).ok();
     let force: HashSet<&String> = args.force.iter().collect();
     let mut out = std::io::stdout().lock();
     writeln!(out, "item\tnode\tkind\tdecision\treason")?;

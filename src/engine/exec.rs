@@ -12,6 +12,7 @@ use std::time::Instant;
 use crossbeam_channel::{bounded, unbounded, Receiver, Sender};
 use symflow_stages::stage::{Artifact, ItemSource, StageCtx};
 
+use super::feed::{Feed, Next};
 use super::plan::Plan;
 use super::spec::{ErrorStrategy, Keep};
 use crate::store::{node_key, Miss, Record, Store};
@@ -82,6 +83,9 @@ pub enum Event {
         node: usize,
         outcome: NodeOutcome,
     },
+    /// The feed has nothing to start for now (items held by other processes): a moment to
+    /// save what is pending (manifests, claims).
+    Idle,
     /// Every node of an item is resolved; `outputs[node]` holds what was produced.
     ItemDone {
         item: usize,
@@ -132,12 +136,15 @@ struct ItemState {
     resolved: usize,
 }
 
-/// Runs `plan` over `items`, calling `on_event` from the coordinator thread (in order).
+/// Runs `plan` over the items of `items` that `feed` hands out, calling `on_event` from the
+/// coordinator thread (in order). Returns when the feed has ended and every started item is
+/// resolved, or on cancellation.
 pub fn execute(
     plan: &Plan,
     items: &[Item],
     store: Option<&Store>,
     opts: &ExecOptions,
+    feed: &mut dyn Feed,
     on_event: &mut dyn FnMut(Event),
 ) {
     let n_nodes = plan.nodes.len();
@@ -174,10 +181,11 @@ pub fn execute(
         drop(job_rxs);
 
         let mut states: Vec<Option<ItemState>> = (0..items.len()).map(|_| None).collect();
-        let mut next_item = 0;
+        // An item the feed gave that waits for memory to be admitted.
+        let mut held: Option<usize> = None;
+        let mut ended = false;
         let mut in_flight = 0;
         let mut reserved: u64 = 0;
-        let mut finished = 0;
         let sources: Vec<usize> = (0..n_nodes)
             .filter(|&i| plan.nodes[i].inputs.is_empty())
             .collect();
@@ -196,40 +204,53 @@ pub fn execute(
                 });
             }
         };
-        while finished < items.len() {
-            while in_flight < opts.jobs.max(1)
-                && next_item < items.len()
-                && !opts.cancel.load(Ordering::Relaxed)
-            {
-                let need = opts.estimates.get(next_item).copied().unwrap_or(0);
+        loop {
+            let mut wait = None;
+            while !ended && in_flight < opts.jobs.max(1) && !opts.cancel.load(Ordering::Relaxed) {
+                let next = match held.take() {
+                    Some(i) => i,
+                    None => match feed.next() {
+                        Next::Item(i) => i,
+                        Next::Wait(d) => {
+                            wait = Some(d);
+                            break;
+                        }
+                        Next::End => {
+                            ended = true;
+                            break;
+                        }
+                    },
+                };
+                let need = opts.estimates.get(next).copied().unwrap_or(0);
                 if let Some(max) = opts.max_memory {
                     if in_flight > 0 && reserved + need > max {
                         tracing::debug!(
                             "holding back {} ({} MB estimated, {} MB of --max-memory {} MB in use)",
-                            items[next_item].name,
+                            items[next].name,
                             need >> 20,
                             reserved >> 20,
                             max >> 20
                         );
+                        held = Some(next);
                         break;
                     }
                     if need > max {
                         tracing::warn!(
                             "{} needs about {} MB, more than --max-memory {} MB: running it alone",
-                            items[next_item].name,
+                            items[next].name,
                             need >> 20,
                             max >> 20
                         );
                     }
                 }
-                admit(&mut states, next_item);
+                admit(&mut states, next);
                 reserved += need;
-                next_item += 1;
                 in_flight += 1;
             }
             if opts.cancel.load(Ordering::Relaxed) && in_flight == 0 {
                 // Items never admitted are reported as cancelled.
-                for i in next_item..items.len() {
+                let rest: Vec<usize> = held.take().into_iter().chain(feed.abandon()).collect();
+                for i in rest {
                     let outcomes: Vec<NodeOutcome> =
                         (0..n_nodes).map(|_| cancelled(Status::Cancelled)).collect();
                     on_event(Event::ItemDone {
@@ -240,7 +261,30 @@ pub fn execute(
                 }
                 break;
             }
-            let Ok(msg) = done_rx.recv() else { break };
+            if wait.is_some() {
+                on_event(Event::Idle);
+            }
+            if in_flight == 0 {
+                match wait {
+                    Some(d) => {
+                        std::thread::sleep(d);
+                        continue;
+                    }
+                    None if ended => break,
+                    None => {}
+                }
+            }
+            let msg = match wait {
+                Some(d) => match done_rx.recv_timeout(d) {
+                    Ok(m) => m,
+                    Err(crossbeam_channel::RecvTimeoutError::Timeout) => continue,
+                    Err(crossbeam_channel::RecvTimeoutError::Disconnected) => break,
+                },
+                None => match done_rx.recv() {
+                    Ok(m) => m,
+                    Err(_) => break,
+                },
+            };
             let (item, node, outcome, record) = match msg {
                 Msg::Started(item, node) => {
                     on_event(Event::Started { item, node });
@@ -318,19 +362,22 @@ pub fn execute(
             }
             if state.resolved == n_nodes {
                 let st = states[item].take().expect("state");
-                let outcomes = st
+                let outcomes: Vec<NodeOutcome> = st
                     .outcomes
                     .into_iter()
                     .map(|o| o.expect("resolved"))
                     .collect();
+                let ok = outcomes
+                    .iter()
+                    .all(|o| matches!(o.status, Status::Hit | Status::Computed));
                 on_event(Event::ItemDone {
                     item,
                     outcomes,
                     outputs: st.records,
                 });
+                feed.finished(item, ok);
                 in_flight -= 1;
                 reserved -= opts.estimates.get(item).copied().unwrap_or(0);
-                finished += 1;
             }
         }
         drop(job_txs);
@@ -552,11 +599,18 @@ mod tests {
                 estimates: Vec::new(),
             };
             let mut done = Vec::new();
-            execute(&plan, &items, None, &opts, &mut |e| {
-                if let Event::ItemDone { item, outcomes, .. } = e {
-                    done.push((item, outcomes[0].status.clone()));
-                }
-            });
+            execute(
+                &plan,
+                &items,
+                None,
+                &opts,
+                &mut super::super::feed::InOrder::all(items.len()),
+                &mut |e| {
+                    if let Event::ItemDone { item, outcomes, .. } = e {
+                        done.push((item, outcomes[0].status.clone()));
+                    }
+                },
+            );
             done.sort_by_key(|d| d.0);
             assert_eq!(done.len(), 2, "{strategy:?}: {done:?}");
             assert_eq!(done[0].1, Status::Failed("failed to run node `src` (test_panic) on item `boom`: the stage panicked: boom".into()));

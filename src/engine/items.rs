@@ -71,7 +71,12 @@ pub fn collect_items(inputs: &[String], max_file_bytes: u64) -> Result<Vec<Item>
                 .map_or("mesh".to_string(), |s| s.to_string_lossy().to_string()),
             None => label.trim_start_matches("builtin:").replace(':', "-"),
         };
-        let name = unique_name(&safe_name(&stem), &mut taken);
+        let mut base = safe_name(&stem);
+        // The parts of a sharded run are `run.shard-I.json`, `trace.claim-W.tsv`, …
+        if base.starts_with("run.") || base.starts_with("trace.") {
+            base = safe_name(&format!("item-{base}"));
+        }
+        let name = unique_name(&base, &mut taken);
         let (source, digest) = match path {
             Some(p) => {
                 let size = std::fs::metadata(&p)
@@ -140,7 +145,14 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
 
 /// Names of what a run, `symflow eval` and `run --report` write beside the item folders in
 /// `--out`: no item takes them.
-pub const RESERVED: &[&str] = &["run.json", "trace.tsv", "eval.json", "report"];
+pub const RESERVED: &[&str] = &[
+    "run.json",
+    "trace.tsv",
+    "eval.json",
+    "report",
+    "symmetry-space.json",
+    "claims",
+];
 
 /// The longest item name, in bytes (the README's promise).
 pub const MAX_NAME_BYTES: usize = 100;

@@ -141,7 +141,8 @@ fn read_map(path: &Path) -> Result<Vec<i32>, String> {
         .collect()
 }
 
-/// Items of a run folder: `(item, source, load params)` from its `run.json`.
+/// Items of a run folder: `(item, source, load params)` from its `run.json` (gathered from
+/// the part manifests first on a sharded run).
 ///
 /// # Errors
 /// `run.json` is missing, malformed, or older than the `source` field.
@@ -151,9 +152,7 @@ pub fn run_items(run_dir: &Path) -> Result<Vec<(String, String, String)>, EvalEr
         path: path.clone(),
         msg,
     };
-    let text = std::fs::read_to_string(&path).map_err(|e| err(e.to_string()))?;
-    let json: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| err(format!("not JSON: {e}")))?;
+    let json = crate::engine::manifest::read_run(run_dir).map_err(|e| err(e.to_string()))?;
     let items = json["items"]
         .as_array()
         .ok_or_else(|| err("no `items` list".into()))?;

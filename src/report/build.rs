@@ -206,10 +206,7 @@ fn draw_item(
 /// Per item of `run.json`: the nodes' wall seconds, cache hits and nodes, and the first
 /// failed node's error.
 fn run_facts(run_dir: &Path) -> BTreeMap<String, (f64, usize, usize, Option<String>)> {
-    let json: serde_json::Value = std::fs::read(run_dir.join("run.json"))
-        .ok()
-        .and_then(|b| serde_json::from_slice(&b).ok())
-        .unwrap_or_default();
+    let json = crate::engine::manifest::read_run(run_dir).unwrap_or_default();
     let mut out = BTreeMap::new();
     for it in json["items"].as_array().into_iter().flatten() {
         let name = it["item"].as_str().unwrap_or("?").to_string();

@@ -66,6 +66,68 @@ pub enum Miss {
     Invalid(String),
 }
 
+/// Filesystem types (as `/proc/self/mountinfo` names them) that emulate `rename` by copying
+/// and deleting, or do not have it: object stores mounted through FUSE. A store there could
+/// hand a reader half a checkpoint, so [`Store::open`] refuses them.
+pub const NON_ATOMIC_RENAME: &[&str] = &[
+    "fuse.s3fs",
+    "fuse.gcsfuse",
+    "fuse.goofys",
+    "fuse.mountpoint-s3",
+    "fuse.rclone",
+    "fuse.blobfuse",
+    "fuse.blobfuse2",
+];
+
+/// Why a store cannot be opened.
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    /// The folder cannot be created.
+    #[error("cannot create the cache folder {}: {msg}", root.display())]
+    Create {
+        /// The store's root.
+        root: PathBuf,
+        /// The I/O error.
+        msg: String,
+    },
+    /// The folder cannot be written.
+    #[error("the cache folder {} is not writable: {msg}", root.display())]
+    NotWritable {
+        /// The store's root.
+        root: PathBuf,
+        /// The I/O error.
+        msg: String,
+    },
+    /// Renames in the folder are not atomic (a usage error: exit code 2).
+    #[error("the cache folder {} cannot hold checkpoints safely: {why}; the store needs atomic rename within a folder (local disks, NFS, Lustre, most Kubernetes volumes have it): choose another --cache", root.display())]
+    NoAtomicRename {
+        /// The store's root.
+        root: PathBuf,
+        /// What the check found.
+        why: String,
+    },
+}
+
+/// The filesystem type of the mount holding `path` (absolute), from the text of
+/// `/proc/self/mountinfo`: the longest mount point that is a prefix of `path`.
+pub fn filesystem_of(mountinfo: &str, path: &Path) -> Option<String> {
+    let unescape = |s: &str| {
+        s.replace("\\040", " ")
+            .replace("\\011", "\t")
+            .replace("\\134", "\\")
+    };
+    mountinfo
+        .lines()
+        .filter_map(|l| {
+            let (pre, post) = l.split_once(" - ")?;
+            let mount = unescape(pre.split(' ').nth(4)?);
+            let fs = post.split(' ').next()?.to_string();
+            path.starts_with(&mount).then_some((mount.len(), fs))
+        })
+        .max_by_key(|(len, _)| *len)
+        .map(|(_, fs)| fs)
+}
+
 /// The checkpoint store rooted at a cache folder.
 #[derive(Clone, Debug)]
 pub struct Store {
@@ -75,17 +137,64 @@ pub struct Store {
 static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 
 impl Store {
-    /// Opens (creating) the store at `root`.
+    /// Opens (creating) the store at `root`, after checking that it can be shared: the folder
+    /// is writable, a rename over an existing file replaces it (the probe), and the filesystem
+    /// is not one known to emulate rename by copy and delete ([`NON_ATOMIC_RENAME`]), where a
+    /// reader could see half a checkpoint.
     ///
     /// # Errors
-    /// The folder cannot be created or is not writable (checked by writing a probe file).
-    pub fn open(root: &Path) -> Result<Self, String> {
-        std::fs::create_dir_all(root)
-            .map_err(|e| format!("cannot create the cache folder {}: {e}", root.display()))?;
-        let probe = root.join(format!(".probe-{}", std::process::id()));
-        std::fs::write(&probe, b"")
-            .map_err(|e| format!("the cache folder {} is not writable: {e}", root.display()))?;
-        let _ = std::fs::remove_file(probe);
+    /// The folder cannot be created or written, or renames in it are not atomic.
+    pub fn open(root: &Path) -> Result<Self, StoreError> {
+        std::fs::create_dir_all(root).map_err(|e| StoreError::Create {
+            root: root.to_path_buf(),
+            msg: e.to_string(),
+        })?;
+        let not_writable = |e: std::io::Error| StoreError::NotWritable {
+            root: root.to_path_buf(),
+            msg: e.to_string(),
+        };
+        let host = crate::provenance::hostname();
+        let (a, b) = (
+            root.join(format!(".probe-{}@{host}-a", std::process::id())),
+            root.join(format!(".probe-{}@{host}-b", std::process::id())),
+        );
+        std::fs::write(&a, b"new").map_err(not_writable)?;
+        let probe = std::fs::write(&b, b"old")
+            .and_then(|()| std::fs::rename(&a, &b))
+            .and_then(|()| std::fs::read(&b));
+        let _ = std::fs::remove_file(&a);
+        let _ = std::fs::remove_file(&b);
+        match probe {
+            Ok(bytes) if bytes == b"new" => {}
+            Ok(_) => {
+                return Err(StoreError::NoAtomicRename {
+                    root: root.to_path_buf(),
+                    why: "a rename over an existing file did not replace it".into(),
+                })
+            }
+            Err(e) => {
+                return Err(StoreError::NoAtomicRename {
+                    root: root.to_path_buf(),
+                    why: format!("a rename over an existing file failed ({e})"),
+                })
+            }
+        }
+        if let Some(fs) = std::fs::read_to_string("/proc/self/mountinfo")
+            .ok()
+            .and_then(|m| {
+                filesystem_of(
+                    &m,
+                    &std::fs::canonicalize(root).unwrap_or(root.to_path_buf()),
+                )
+            })
+        {
+            if NON_ATOMIC_RENAME.contains(&fs.as_str()) {
+                return Err(StoreError::NoAtomicRename {
+                    root: root.to_path_buf(),
+                    why: format!("it is on a {fs} mount, which renames by copy and delete"),
+                });
+            }
+        }
         Ok(Self {
             root: root.to_path_buf(),
         })
@@ -291,5 +400,41 @@ mod tests {
         let e = decode_record(&bytes).unwrap_err();
         assert!(e.to_lowercase().contains("limit"), "{e}");
         assert!(decode_checkpoint(&bytes, "eigs", 1, "k").is_err());
+    }
+}
+
+#[cfg(test)]
+mod fs_tests {
+    use super::*;
+
+    const MOUNTINFO: &str = "22 1 8:1 / / rw,relatime shared:1 - ext4 /dev/sda1 rw\n\
+        40 22 0:35 / /mnt/s3 rw,nosuid shared:20 - fuse.s3fs s3fs rw,user_id=0\n\
+        41 22 0:36 / /mnt/nfs\\040home rw shared:21 - nfs4 srv:/home rw,vers=4.2\n";
+
+    #[test]
+    fn the_mount_of_a_path_is_its_longest_mount_point() {
+        assert_eq!(
+            filesystem_of(MOUNTINFO, Path::new("/mnt/s3/cache")).as_deref(),
+            Some("fuse.s3fs")
+        );
+        assert_eq!(
+            filesystem_of(MOUNTINFO, Path::new("/mnt/nfs home/c")).as_deref(),
+            Some("nfs4")
+        );
+        assert_eq!(
+            filesystem_of(MOUNTINFO, Path::new("/mnt/s3x")).as_deref(),
+            Some("ext4"),
+            "a component, not a string prefix"
+        );
+        assert!(NON_ATOMIC_RENAME.contains(&"fuse.s3fs") && !NON_ATOMIC_RENAME.contains(&"nfs4"));
+    }
+
+    #[test]
+    fn a_local_store_passes_the_rename_probe_and_leaves_no_probe_behind() {
+        let root = std::env::temp_dir().join(format!("symflow-probe-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        Store::open(&root).expect("a local folder is fine");
+        assert_eq!(std::fs::read_dir(&root).unwrap().count(), 0);
+        let _ = std::fs::remove_dir_all(&root);
     }
 }
