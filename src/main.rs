@@ -2,8 +2,8 @@
 
 use clap::{Parser, Subcommand};
 use symflow::commands::{
-    bench_compare, bench_eigs, bench_engine, bench_paper, bench_render, cache, eigs, eval, export,
-    merge, report, run,
+    bench_compare, bench_eigs, bench_engine, bench_paper, bench_render, bench_shards, cache, eigs,
+    eval, export, merge, report, run,
 };
 use symflow::exit;
 
@@ -122,6 +122,9 @@ enum BenchCommand {
     /// symflow's symmetry 0 beside the Python peer (GIS + ZoomOut) on the same meshes:
     /// time and error against ground truth.
     Compare(bench_compare::BenchCompareArgs),
+    /// N static shards (processes, one thread each) against one process on the same meshes,
+    /// cold stores, and the cost of the gather.
+    Shards(bench_shards::BenchShardsArgs),
     /// Seconds per view of the report's rasterizer, at a given image size (one core).
     Render(bench_render::BenchRenderArgs),
 }
@@ -231,6 +234,7 @@ fn main() {
         Command::Bench(BenchCommand::Paper(args)) => bench_paper::run(args, par),
         Command::Bench(BenchCommand::Compare(args)) => bench_compare::run(args, par, threads),
         Command::Bench(BenchCommand::Render(args)) => bench_render::run(args),
+        Command::Bench(BenchCommand::Shards(args)) => bench_shards::run(args),
         Command::Shapes => {
             for (name, what) in symflow::stages::shapes::BUILTIN_NAMES {
                 println!("builtin:{name:<20} {what}");

@@ -5,6 +5,7 @@ pub mod bench_eigs;
 pub mod bench_engine;
 pub mod bench_paper;
 pub mod bench_render;
+pub mod bench_shards;
 pub mod cache;
 pub mod eigs;
 pub mod eval;

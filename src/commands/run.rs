@@ -125,13 +125,14 @@ fn write_item_outputs(
 pub struct ScaleArgs {
     /// Run only static shard I of N (0-based): the items whose source content hash falls in
     /// it, so renaming or reordering inputs moves nothing. `auto` reads the shard from a Slurm
-    /// job array (SLURM_ARRAY_TASK_ID, _MIN, _COUNT) or a Kubernetes Indexed Job
-    /// (JOB_COMPLETION_INDEX with --shards). A shard writes run.shard-I.json and
-    /// trace.shard-I.tsv; `symflow merge OUT` gathers the shards.
+    /// job array (SLURM_ARRAY_TASK_ID of --shards N; without N, the array itself: ID − MIN
+    /// of SLURM_ARRAY_TASK_COUNT) or a Kubernetes Indexed Job (JOB_COMPLETION_INDEX of
+    /// --shards N). A shard writes run.shard-I.json and trace.shard-I.tsv; `symflow merge OUT`
+    /// gathers the shards.
     #[arg(long, value_name = "I/N|auto", conflicts_with = "schedule")]
     pub shard: Option<String>,
-    /// With `--shard auto` on Kubernetes: the number of shards (the Indexed Job's
-    /// completions); also read from SYMFLOW_SHARDS.
+    /// With `--shard auto`: the number of shards (a Kubernetes Indexed Job's completions;
+    /// on Slurm, lets `--array=I` rerun shard I alone); also read from SYMFLOW_SHARDS.
     #[arg(long, value_name = "N", requires = "shard")]
     pub shards: Option<usize>,
     /// `claim`: take items one at a time through claim files in OUT/claims, shared with

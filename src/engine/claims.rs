@@ -124,6 +124,7 @@ impl Claims {
             path: dir.clone(),
             source,
         })?;
+        let _ = crate::store::sweep_stale_temps(&dir);
         let started = now();
         let owner = format!(
             "{}-{}-{}",
@@ -349,6 +350,8 @@ impl Claims {
 impl Drop for Claims {
     fn drop(&mut self) {
         self.shared.stop.store(true, Ordering::Relaxed);
+        // Temp claim files of processes killed while writing one.
+        let _ = crate::store::sweep_stale_temps(&self.shared.dir);
     }
 }
 

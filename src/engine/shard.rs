@@ -3,10 +3,10 @@
 //! so renaming, moving or reordering inputs moves no item to another shard, and every
 //! process of a sharded run agrees on the split without talking to the others.
 //!
-//! `--shard auto` takes `I/N` from the scheduler: a Slurm job array
-//! (`SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN` of `SLURM_ARRAY_TASK_COUNT`) or a Kubernetes
-//! Indexed Job (`JOB_COMPLETION_INDEX` of `--shards N` / `SYMFLOW_SHARDS`). Nothing is read from
-//! the environment without `--shard auto`.
+//! `--shard auto` takes `I/N` from the scheduler: a Slurm job array (`SLURM_ARRAY_TASK_ID` of
+//! `--shards N` / `SYMFLOW_SHARDS`, or without them `SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN`
+//! of `SLURM_ARRAY_TASK_COUNT`) or a Kubernetes Indexed Job (`JOB_COMPLETION_INDEX` of
+//! `--shards N` / `SYMFLOW_SHARDS`). Nothing is read from the environment without `--shard auto`.
 
 /// Shard `index` of `count` (0 ≤ index < count).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -77,7 +77,7 @@ impl Shard {
     ///
     /// # Errors
     /// Neither a Slurm array task nor a Kubernetes indexed job; a variable that is not a
-    /// number; an Indexed Job without a shard count; `--shards` disagreeing with Slurm's count.
+    /// number; an Indexed Job without a shard count; a task id outside the shards.
     pub fn from_env(
         env: &dyn Fn(&str) -> Option<String>,
         shards: Option<usize>,
@@ -96,17 +96,18 @@ impl Shard {
             None => num("SYMFLOW_SHARDS")?,
         };
         if let Some(id) = num("SLURM_ARRAY_TASK_ID")? {
+            // With a shard count given, the task id is the shard (so `sbatch --array=2` reruns
+            // shard 2 of N alone); without, the array is the shards: id − min of count.
+            if let Some(n) = shards {
+                return Self::checked(id, n, &format!("SLURM_ARRAY_TASK_ID={id} of {n}"))
+                    .map_err(|e| ShardError::Env(e.to_string()));
+            }
             let count = num("SLURM_ARRAY_TASK_COUNT")?.ok_or_else(|| {
                 ShardError::Env(
                     "SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not".into(),
                 )
             })?;
             let min = num("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
-            if let Some(n) = shards.filter(|&n| n != count) {
-                return Err(ShardError::Env(format!(
-                    "--shards {n} disagrees with SLURM_ARRAY_TASK_COUNT={count}"
-                )));
-            }
             let index = id.checked_sub(min).ok_or_else(|| {
                 ShardError::Env(format!(
                     "SLURM_ARRAY_TASK_ID={id} is below SLURM_ARRAY_TASK_MIN={min}"
@@ -115,7 +116,7 @@ impl Shard {
             let given = format!("SLURM_ARRAY_TASK_ID={id} (min {min}, count {count})");
             return Self::checked(index, count, &given).map_err(|e| {
                 ShardError::Env(format!(
-                    "{e}; submit the array as --array=0-{} (no step)",
+                    "{e}; submit the array as --array=0-{} (no step), or give --shards N",
                     count.saturating_sub(1)
                 ))
             });

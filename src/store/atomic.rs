@@ -54,7 +54,7 @@ fn temp_writer(file_name: &str) -> Option<(u32, Option<&str>)> {
 /// a temp file modified at `modified` is gone: never for this process; by `/proc` for a
 /// process of this machine where there is one; else (another machine's writer, no `/proc`)
 /// when the file is over [`crate::store::STALE_TEMP_AGE`] old (as `cache gc`).
-fn writer_gone(pid: u32, host: Option<&str>, modified: std::time::SystemTime) -> bool {
+pub(super) fn writer_gone(pid: u32, host: Option<&str>, modified: std::time::SystemTime) -> bool {
     let here = host.is_none_or(|h| h == crate::provenance::hostname());
     if here && pid == std::process::id() {
         return false;

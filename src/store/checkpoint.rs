@@ -132,6 +132,27 @@ pub fn filesystem_of(mountinfo: &str, path: &Path) -> Option<String> {
 #[derive(Clone, Debug)]
 pub struct Store {
     root: PathBuf,
+    /// Folders whose dead writers' temp files this process has already removed.
+    swept: std::sync::Arc<std::sync::Mutex<std::collections::HashSet<PathBuf>>>,
+}
+
+/// The writer of a checkpoint temp file name: `.tmp-<pid>-<n>@<host>-<key>` (host given) or the
+/// earlier `.tmp-<pid>-<n>-<key>`, with `<key>` 64 hex digits.
+fn checkpoint_temp_writer(name: &str) -> Option<(u32, Option<String>)> {
+    let rest = name.strip_prefix(".tmp-")?;
+    let cut = rest.len().checked_sub(65)?;
+    let (head, key) = rest.split_at(cut);
+    if !key.starts_with('-') || !key[1..].bytes().all(|b| b.is_ascii_hexdigit()) {
+        return None;
+    }
+    let (ids, host) = match head.split_once('@') {
+        Some((ids, h)) if !h.is_empty() => (ids, Some(h.to_string())),
+        Some(_) => return None,
+        None => (head, None),
+    };
+    let (pid, n) = ids.split_once('-')?;
+    n.parse::<u64>().ok()?;
+    Some((pid.parse().ok()?, host))
 }
 
 static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
@@ -197,6 +218,7 @@ impl Store {
         }
         Ok(Self {
             root: root.to_path_buf(),
+            swept: Default::default(),
         })
     }
 
@@ -227,6 +249,35 @@ impl Store {
         decode_checkpoint(&bytes, kind, stage_version, key)
     }
 
+    /// Removes, the first time this process writes into `dir`, the checkpoint temp files
+    /// there of writers that are gone (a run killed mid-write); see [`super::atomic`] for
+    /// how a writer on another machine is told apart. Failures are logged, never fatal.
+    fn sweep_once(&self, dir: &Path) {
+        if !self.swept.lock().expect("store").insert(dir.to_path_buf()) {
+            return;
+        }
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for e in entries.flatten() {
+            let name = e.file_name();
+            let Some((pid, host)) = checkpoint_temp_writer(&name.to_string_lossy()) else {
+                continue;
+            };
+            let Ok(modified) = e.metadata().and_then(|m| m.modified()) else {
+                continue;
+            };
+            if super::atomic::writer_gone(pid, host.as_deref(), modified) {
+                match std::fs::remove_file(e.path()) {
+                    Ok(()) => {
+                        tracing::info!(file = %e.path().display(), pid, "removed a checkpoint temp file of a killed run")
+                    }
+                    Err(err) => tracing::warn!("cannot remove {}: {err}", e.path().display()),
+                }
+            }
+        }
+    }
+
     /// Writes a checkpoint atomically (temp file, fsync, rename). Concurrent writers of the same
     /// key write identical content; the last rename wins.
     ///
@@ -244,10 +295,12 @@ impl Store {
         std::fs::create_dir_all(dir)
             .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
         let bytes = encode_checkpoint(kind, stage_version, key, record)?;
+        self.sweep_once(dir);
         let tmp = dir.join(format!(
-            ".tmp-{}-{}-{key}",
+            ".tmp-{}-{}@{}-{key}",
             std::process::id(),
-            TMP_COUNTER.fetch_add(1, Ordering::Relaxed)
+            TMP_COUNTER.fetch_add(1, Ordering::Relaxed),
+            crate::provenance::hostname()
         ));
         let write = || -> std::io::Result<()> {
             let mut f = std::fs::File::create(&tmp)?;
@@ -427,6 +480,25 @@ mod fs_tests {
             "a component, not a string prefix"
         );
         assert!(NON_ATOMIC_RENAME.contains(&"fuse.s3fs") && !NON_ATOMIC_RENAME.contains(&"nfs4"));
+    }
+
+    #[test]
+    fn checkpoint_temp_names_name_their_writer() {
+        let key = "ab".repeat(32);
+        assert_eq!(
+            checkpoint_temp_writer(&format!(".tmp-12-3@node-7-{key}")),
+            Some((12, Some("node-7".into())))
+        );
+        assert_eq!(
+            checkpoint_temp_writer(&format!(".tmp-12-3-{key}")),
+            Some((12, None))
+        );
+        assert_eq!(
+            checkpoint_temp_writer(".tmp-99999-0-stale"),
+            None,
+            "not a key"
+        );
+        assert_eq!(checkpoint_temp_writer(&format!("{key}.bin")), None);
     }
 
     #[test]

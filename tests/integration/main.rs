@@ -16,6 +16,7 @@ mod mutation;
 mod operators;
 mod partial;
 mod report;
+mod scale;
 mod shared_data;
 mod spectra;
 mod support;
