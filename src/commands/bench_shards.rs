@@ -1,6 +1,7 @@
 //! `symflow bench shards`: what splitting a batch over processes gains. The same meshes run
-//! once as one process and once as N static shards started together, each process on one
-//! thread, every configuration on a cold store; then the gather (`symflow merge`). Processes
+//! once as one process, once as N static shards started together and once as N processes
+//! claiming items, each process on one thread, every configuration on a cold store; then
+//! the gather (`symflow merge`) of the shards. Processes
 //! are this binary, started as a user would, so the figures include start-up and store I/O.
 
 use std::path::Path;
@@ -86,6 +87,20 @@ pub fn run(args: &BenchShardsArgs) -> anyhow::Result<()> {
         check(k.wait_with_output()?, "a shard")?;
     }
     let sharded = t.elapsed().as_secs_f64();
+    let (cout, ccache) = (dir.join("claimed"), dir.join("cache-claimed"));
+    let t = Instant::now();
+    let kids = (0..n)
+        .map(|i| {
+            symflow_run(args, &meshes, &cout, &ccache)
+                .args(["--schedule", "claim", "--worker", &format!("w{i}")])
+                .stderr(Stdio::piped())
+                .spawn()
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    for k in kids {
+        check(k.wait_with_output()?, "a claiming process")?;
+    }
+    let claimed = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let mut merge = Command::new(std::env::current_exe()?);
     check(
@@ -116,11 +131,16 @@ pub fn run(args: &BenchShardsArgs) -> anyhow::Result<()> {
         format!("{n} shards (items {items_per_shard:?})"),
         sharded
     );
-    println!("{:<28} {:>9.3}", "merge", gather);
+    println!("{:<28} {:>9.2}", format!("{n} claiming processes"), claimed);
+    println!("{:<28} {:>9.3}", "merge (of the shards)", gather);
+    let largest = items_per_shard.iter().copied().max().unwrap_or(0);
     println!(
-        "speed-up {:.2}x (ideal {n}x on {n}+ cores); with the merge {:.2}x",
+        "speed-up: shards {:.2}x, with the merge {:.2}x (ideal {n}x on {n}+ cores; {:.2}x for this split, whose largest shard has {largest} of {} items); claims {:.2}x",
         one / sharded,
-        one / (sharded + gather)
+        one / (sharded + gather),
+        meshes.len() as f64 / largest.max(1) as f64,
+        meshes.len(),
+        one / claimed
     );
     if !args.keep {
         let _ = std::fs::remove_dir_all(&dir);

@@ -342,8 +342,11 @@ impl Claims {
         })
     }
 
+    /// How often a process with nothing to start looks at the others' running claims: often
+    /// enough that the last process does not linger after the batch is done (a look reads
+    /// one small file per such claim), and at least four times per lease.
     fn poll(&self) -> Duration {
-        (self.shared.opts.lease / 4).clamp(Duration::from_millis(100), Duration::from_secs(5))
+        (self.shared.opts.lease / 4).clamp(Duration::from_millis(20), Duration::from_millis(250))
     }
 }
 
