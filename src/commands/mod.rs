@@ -11,6 +11,5 @@ pub mod eigs;
 pub mod eval;
 pub mod export;
 pub mod merge;
-pub mod outputs;
 pub mod report;
 pub mod run;

@@ -2,7 +2,7 @@
 
 use std::collections::HashSet;
 use std::io::{IsTerminal, Write};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Instant;
@@ -18,7 +18,7 @@ use crate::engine::plan::{plan, split_struct, Override, Plan};
 use crate::engine::shard::{Shard, ShardError};
 use crate::engine::spec::Source;
 use crate::profile::Profile;
-use crate::store::{node_key, Miss, Record, Store, StoreError};
+use crate::store::{node_key, Miss, Store, StoreError};
 use crate::usage::PlanUsage;
 
 /// The default pipeline, embedded so that `symflow run` works from any folder.
@@ -92,32 +92,6 @@ pub fn load_plan(pipeline: &str, set: &[String], workers: usize) -> anyhow::Resu
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| anyhow::anyhow!(PlanUsage(e)))?;
     plan(source, &overrides, workers).map_err(|e| anyhow::anyhow!(PlanUsage(e.to_string())))
-}
-
-/// Writes the outputs of an item's sink nodes into `dir`.
-fn write_item_outputs(
-    dir: &Path,
-    item: &Item,
-    plan: &Plan,
-    outputs: &[Option<Arc<Record>>],
-) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    crate::store::sweep_stale_temps(dir)?;
-    for i in plan.sinks() {
-        let Some(record) = &outputs[i] else { continue };
-        let id = &plan.nodes[i].id;
-        for (port, artifact) in plan.nodes[i].stage.outputs().iter().zip(&record.outputs) {
-            super::outputs::write_artifact(
-                dir,
-                &item.name,
-                &item.location(),
-                id,
-                port.name,
-                artifact,
-            )?;
-        }
-    }
-    Ok(())
 }
 
 /// How the items of a run are split among processes (`run` only).
@@ -241,19 +215,8 @@ fn open_store(args: &PipelineArgs, profile: &Profile) -> anyhow::Result<Option<S
     }
 }
 
-/// Runs `symflow run`. Returns whether every item this process ran succeeded.
-///
-/// # Errors
-/// Plan errors, bad shard or schedule options, an unusable cache or output folder.
-pub fn run(
-    args: &PipelineArgs,
-    scale: &ScaleArgs,
-    threads: usize,
-    par: faer::Par,
-    quiet: bool,
-) -> anyhow::Result<bool> {
-    let profile = Profile::load(args.profile.as_deref())?;
-    let jobs = args.jobs.unwrap_or(profile.jobs).max(1);
+/// The checked plan of `run`: `--keep-going` applied, every `--force` naming a node.
+fn run_plan(args: &PipelineArgs, profile: &Profile, jobs: usize) -> anyhow::Result<Plan> {
     let mut plan = load_plan(&args.pipeline, &args.set, profile.workers_for(jobs))?;
     if args.keep_going {
         for n in &mut plan.nodes {
@@ -272,101 +235,78 @@ pub fn run(
             )));
         }
     }
-    let items = collect_items(&args.inputs, profile.max_file_bytes)
-        .map_err(|e| anyhow::anyhow!(PlanUsage(e)))?;
-    let (part, mine) = choose_part(scale, &items)?;
-    let store = open_store(args, &profile)?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
-    crate::store::sweep_stale_temps(&args.out)
-        .with_context(|| format!("cannot clean the output folder {}", args.out.display()))?;
+    Ok(plan)
+}
+
+/// The executor's knobs of `run`.
+fn exec_options(
+    args: &PipelineArgs,
+    profile: &Profile,
+    jobs: usize,
+    par: faer::Par,
+    items: &[Item],
+) -> ExecOptions {
     let max_memory = args.max_memory.or(profile.max_memory);
-    let opts = ExecOptions {
+    ExecOptions {
         jobs,
         par,
         force: args.force.iter().cloned().collect::<HashSet<_>>(),
         cancel: cancel_on_ctrl_c(),
         max_memory,
         estimates: if max_memory.is_some() {
-            crate::engine::memory::estimates(&items)
+            crate::engine::memory::estimates(items)
         } else {
             Vec::new()
         },
-    };
-    let claims = match &part {
-        Part::Claim(_) => Some(
-            Claims::new(
-                &items,
-                ClaimOptions {
-                    out: args.out.clone(),
-                    lease: scale.lease,
-                    plan_digest: plan.digest.clone(),
-                },
-            )
-            .map_err(anyhow::Error::msg)?,
-        ),
-        _ => None,
-    };
-    let trace_path = args.out.join(part.trace_name());
-    let mut trace = Trace::create(&trace_path)
-        .with_context(|| format!("cannot write {}", trace_path.display()))?;
-    let profile_json = serde_json::to_value(&profile).expect("json");
-    let mut ledger = Ledger::new(&plan, profile_json, &items, part, mine.clone());
-    let n_mine = if claims.is_some() {
-        None
-    } else {
-        Some(mine.iter().filter(|&&m| m).count())
-    };
-    let progress = crate::progress::Progress::new(
-        n_mine.unwrap_or(items.len()),
-        &plan,
-        quiet || !std::io::stderr().is_terminal(),
-        quiet,
-    );
-    let t0 = Instant::now();
-    let mut write_error: Option<anyhow::Error> = None;
-    let mut last_manifest = Instant::now() - std::time::Duration::from_secs(2);
-    tracing::info!(
-        threads,
-        jobs = opts.jobs,
-        items = items.len(),
-        "run started"
-    );
-    let mut in_order = InOrder::new((0..items.len()).filter(|&i| mine[i]).collect());
-    let mut claims = claims;
-    let renewer = claims.as_ref().map(Claims::renew_in_background);
-    let committer = claims.as_ref().map(Claims::committer);
-    let commit = || committer.iter().for_each(|c| c.commit());
-    let feed: &mut dyn Feed = match claims.as_mut() {
-        Some(c) => c,
-        None => &mut in_order,
-    };
-    let mut unsaved = false;
-    execute(
-        &plan,
-        &items,
-        store.as_ref(),
-        &opts,
-        feed,
-        &mut |e| match e {
-            Event::Idle => {
-                if unsaved && ledger.write(&args.out).is_ok() {
-                    commit();
-                    unsaved = false;
-                    last_manifest = Instant::now();
-                }
+    }
+}
+
+/// What a process records while its items run: the trace, the manifest (rewritten at most
+/// once a second, at idle moments, and at the end: rewriting it per item would cost
+/// O(items²) on large batches), the item outputs, and the progress display. Claims are marked
+/// done only once a manifest listing their items is on disk.
+struct Recorder<'a> {
+    out: &'a std::path::Path,
+    plan: &'a Plan,
+    items: &'a [Item],
+    trace: Trace,
+    ledger: Ledger<'a>,
+    progress: crate::progress::Progress,
+    committer: Option<crate::engine::claims::Committer>,
+    write_error: Option<anyhow::Error>,
+    last_manifest: Instant,
+    unsaved: bool,
+}
+
+impl Recorder<'_> {
+    fn save(&mut self) {
+        if self.ledger.write(self.out).is_ok() {
+            if let Some(c) = &self.committer {
+                c.commit();
             }
-            Event::Started { item, node } => {
-                progress.started(&items[item].name, &plan.nodes[node].id)
-            }
+            self.unsaved = false;
+        }
+        self.last_manifest = Instant::now();
+    }
+
+    fn on_event(&mut self, e: Event) {
+        let items = self.items;
+        match e {
+            Event::Idle if self.unsaved => self.save(),
+            Event::Idle => {}
+            Event::Started { item, node } => self
+                .progress
+                .started(&items[item].name, &self.plan.nodes[node].id),
             Event::Finished {
                 item,
                 node,
                 outcome,
             } => {
-                let n = &plan.nodes[node];
-                trace.row(&items[item].name, &n.id, n.stage.kind(), &outcome);
-                progress.finished(&items[item].name, &n.id, status_word(&outcome.status));
+                let n = &self.plan.nodes[node];
+                self.trace
+                    .row(&items[item].name, &n.id, n.stage.kind(), &outcome);
+                self.progress
+                    .finished(&items[item].name, &n.id, status_word(&outcome.status));
             }
             Event::ItemDone {
                 item,
@@ -377,70 +317,145 @@ pub fn run(
                     .iter()
                     .all(|o| matches!(o.status, Status::Hit | Status::Computed))
                 {
-                    if let Err(e) = write_item_outputs(
-                        &args.out.join(&items[item].name),
+                    if let Err(e) = crate::engine::outputs::write_item_outputs(
+                        &self.out.join(&items[item].name),
                         &items[item],
-                        &plan,
+                        self.plan,
                         &outputs,
                     ) {
-                        write_error.get_or_insert(anyhow::anyhow!(
+                        self.write_error.get_or_insert(anyhow::anyhow!(
                             "cannot write the outputs of {}: {e}",
                             items[item].name
                         ));
                     }
                 }
-                ledger.finish(item, outcomes);
-                let _ = trace.flush();
-                // The manifest is rewritten at most once a second (and at the end): rewriting it
-                // per item would cost O(items²) on large batches. Claims are marked done only
-                // once a manifest listing their items is on disk.
-                unsaved = true;
-                if last_manifest.elapsed().as_secs_f64() >= 1.0 {
-                    if ledger.write(&args.out).is_ok() {
-                        commit();
-                        unsaved = false;
-                    }
-                    last_manifest = Instant::now();
+                self.ledger.finish(item, outcomes);
+                let _ = self.trace.flush();
+                self.unsaved = true;
+                if self.last_manifest.elapsed().as_secs_f64() >= 1.0 {
+                    self.save();
                 }
-                progress.item_done(&items[item].name);
+                self.progress.item_done(&items[item].name);
             }
-        },
+        }
+    }
+
+    /// The final manifest and trace; the claims of the last items marked done.
+    fn finish(&mut self) -> anyhow::Result<()> {
+        self.progress.finish();
+        self.trace.flush()?;
+        let path = self.out.join(self.ledger.part().manifest_name());
+        self.ledger
+            .write(self.out)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        if let Some(c) = &self.committer {
+            c.commit();
+        }
+        match self.write_error.take() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Runs `symflow run`. Returns whether every item this process ran succeeded.
+///
+/// # Errors
+/// Plan errors, bad shard or schedule options, an unusable cache or output folder.
+pub fn run(
+    args: &PipelineArgs,
+    scale: &ScaleArgs,
+    threads: usize,
+    par: faer::Par,
+    quiet: bool,
+) -> anyhow::Result<bool> {
+    let profile = Profile::load(args.profile.as_deref())?;
+    let jobs = args.jobs.unwrap_or(profile.jobs).max(1);
+    let plan = run_plan(args, &profile, jobs)?;
+    let items = collect_items(&args.inputs, profile.max_file_bytes)
+        .map_err(|e| anyhow::anyhow!(PlanUsage(e)))?;
+    let (part, mine) = choose_part(scale, &items)?;
+    let store = open_store(args, &profile)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
+    crate::store::sweep_stale_temps(&args.out)
+        .with_context(|| format!("cannot clean the output folder {}", args.out.display()))?;
+    let opts = exec_options(args, &profile, jobs, par, &items);
+    let mut claims = match &part {
+        Part::Claim(_) => {
+            let o = ClaimOptions {
+                out: args.out.clone(),
+                lease: scale.lease,
+                plan_digest: plan.digest.clone(),
+            };
+            Some(Claims::new(&items, o).map_err(anyhow::Error::msg)?)
+        }
+        _ => None,
+    };
+    let trace_path = args.out.join(part.trace_name());
+    let trace = Trace::create(&trace_path)
+        .with_context(|| format!("cannot write {}", trace_path.display()))?;
+    let whole = part == Part::Whole;
+    // A claiming process does not know its items in advance: its bar counts the batch.
+    let n_mine = match &claims {
+        Some(_) => items.len(),
+        None => mine.iter().filter(|&&m| m).count(),
+    };
+    let profile_json = serde_json::to_value(&profile).expect("json");
+    let mut rec = Recorder {
+        out: &args.out,
+        plan: &plan,
+        items: &items,
+        trace,
+        ledger: Ledger::new(&plan, profile_json, &items, part, mine.clone()),
+        progress: crate::progress::Progress::new(
+            n_mine,
+            &plan,
+            quiet || !std::io::stderr().is_terminal(),
+            quiet,
+        ),
+        committer: claims.as_ref().map(Claims::committer),
+        write_error: None,
+        last_manifest: Instant::now() - std::time::Duration::from_secs(2),
+        unsaved: false,
+    };
+    let t0 = Instant::now();
+    tracing::info!(
+        threads,
+        jobs = opts.jobs,
+        items = items.len(),
+        "run started"
     );
-    progress.finish();
-    trace.flush()?;
-    let manifest_path = args.out.join(ledger.part().manifest_name());
-    ledger
-        .write(&args.out)
-        .with_context(|| format!("cannot write {}", manifest_path.display()))?;
-    commit();
+    let renewer = claims.as_ref().map(Claims::renew_in_background);
+    let mut in_order = InOrder::new((0..items.len()).filter(|&i| mine[i]).collect());
+    let feed: &mut dyn Feed = match claims.as_mut() {
+        Some(c) => c,
+        None => &mut in_order,
+    };
+    execute(&plan, &items, store.as_ref(), &opts, feed, &mut |e| {
+        rec.on_event(e)
+    });
+    let finished = rec.finish();
     drop(claims);
     if let Some(r) = renewer {
         let _ = r.join();
     }
-    if *ledger.part() == Part::Whole {
-        let space = manifest::symmetry_space(&args.out, &ledger.to_json());
+    finished?;
+    if whole {
+        let space = manifest::symmetry_space(&args.out, &rec.ledger.to_json());
         crate::store::write_atomic(
             &args.out.join(manifest::SPACE_JSON),
             &serde_json::to_vec_pretty(&space).expect("json"),
         )?;
     }
-    if let Some(e) = write_error {
-        return Err(e);
-    }
-    let done = summarize(&ledger, t0, args, quiet);
-    if args.report {
-        if *ledger.part() != Part::Whole {
-            tracing::warn!("--report is written by `symflow report` after `symflow merge` on a sharded run; skipped");
-        } else {
-            let opts = crate::report::ReportOptions::default();
-            crate::commands::report::report(
-                &args.out,
-                &args.out.join("report"),
-                &opts,
-                par,
-                quiet,
-            )?;
-        }
+    let done = summarize(&rec.ledger, t0, args, quiet);
+    if args.report && !whole {
+        tracing::warn!(
+            "--report on one part of a run: skipped (run `symflow report` after `symflow merge`)"
+        );
+    } else if args.report {
+        let opts = crate::report::ReportOptions::default();
+        crate::commands::report::report(&args.out, &args.out.join("report"), &opts, par, quiet)?;
     }
     Ok(done)
 }

@@ -7,6 +7,7 @@ pub mod feed;
 pub mod items;
 pub mod manifest;
 pub mod memory;
+pub mod outputs;
 pub mod plan;
 pub mod registry;
 pub mod shard;

@@ -194,29 +194,7 @@ pub fn evaluate_item(
     out
 }
 
-/// An item folder's `symmetries.json` (schema 1).
-///
-/// # Errors
-/// The file is missing (the item failed), not JSON, or of another schema: a message naming it.
-pub fn read_symmetries(item_dir: &Path) -> Result<serde_json::Value, String> {
-    let json_path = item_dir.join("symmetries.json");
-    let text = std::fs::read_to_string(&json_path).map_err(|e| {
-        format!(
-            "cannot read {} (did the item fail?): {e}",
-            json_path.display()
-        )
-    })?;
-    let doc: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| format!("{}: not JSON: {e}", json_path.display()))?;
-    if doc["schema"] != 1 {
-        return Err(format!(
-            "{}: schema {} (this symflow reads schema 1)",
-            json_path.display(),
-            doc["schema"]
-        ));
-    }
-    Ok(doc)
-}
+pub use crate::engine::outputs::read_symmetries;
 
 /// The cleaning a run's `load` node applied, from its params as `run.json` records them, so
 /// that a mesh loaded again is numbered as the run's was.

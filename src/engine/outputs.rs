@@ -1,10 +1,15 @@
-//! What `symflow run` writes for each item: the symmetry report (`symmetries.json`,
-//! `symmetry-<id>.map`, `fmap-<id>.txt`) and small summaries of other sink artifacts.
+//! What `symflow run` writes for each item, and how `eval`, `report` and `export` read it
+//! back: the symmetry report (`symmetries.json`, `symmetry-<id>.map`, `fmap-<id>.txt`) and
+//! small summaries of other sink artifacts. The run's own manifests are in
+//! [`super::manifest`].
 
 use std::io::Write as _;
 use std::path::Path;
+use std::sync::Arc;
 
-use crate::store::write_atomic;
+use super::exec::Item;
+use super::plan::Plan;
+use crate::store::{write_atomic, Record};
 
 use symflow_stages::characterize::SymmetryReport;
 use symflow_stages::fmap::{Origin, SymmetryKind};
@@ -144,4 +149,47 @@ pub fn write_artifact(
         ),
         Artifact::Report(r) => write_report(dir, item, source, r),
     }
+}
+
+/// Writes the outputs of an item's sink nodes into `dir`.
+pub fn write_item_outputs(
+    dir: &Path,
+    item: &Item,
+    plan: &Plan,
+    outputs: &[Option<Arc<Record>>],
+) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    crate::store::sweep_stale_temps(dir)?;
+    for i in plan.sinks() {
+        let Some(record) = &outputs[i] else { continue };
+        let id = &plan.nodes[i].id;
+        for (port, artifact) in plan.nodes[i].stage.outputs().iter().zip(&record.outputs) {
+            write_artifact(dir, &item.name, &item.location(), id, port.name, artifact)?;
+        }
+    }
+    Ok(())
+}
+
+/// An item folder's `symmetries.json` (schema 1).
+///
+/// # Errors
+/// The file is missing (the item failed), not JSON, or of another schema: a message naming it.
+pub fn read_symmetries(item_dir: &Path) -> Result<serde_json::Value, String> {
+    let json_path = item_dir.join("symmetries.json");
+    let text = std::fs::read_to_string(&json_path).map_err(|e| {
+        format!(
+            "cannot read {} (did the item fail?): {e}",
+            json_path.display()
+        )
+    })?;
+    let doc: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| format!("{}: not JSON: {e}", json_path.display()))?;
+    if doc["schema"] != 1 {
+        return Err(format!(
+            "{}: schema {} (this symflow reads schema 1)",
+            json_path.display(),
+            doc["schema"]
+        ));
+    }
+    Ok(doc)
 }
