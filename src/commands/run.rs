@@ -504,7 +504,7 @@ pub fn explain(args: &PipelineArgs) -> anyhow::Result<()> {
         .map_err(|e| anyhow::anyhow!(PlanUsage(e)))?;
     let store =
         Store::open(&profile.cache_dir(args.cache.as_deref())).map_err(anyhow::Error::msg)?;
-    let previous = crate::engine::manifest::read_run(&args.out).ok();
+    let previous = crate::engine::manifest::read_run_as_is(&args.out).ok();
     let force: HashSet<&String> = args.force.iter().collect();
     let mut out = std::io::stdout().lock();
     writeln!(out, "item\tnode\tkind\tdecision\treason")?;

@@ -348,6 +348,14 @@ pub fn read_run(dir: &Path) -> Result<serde_json::Value, ManifestError> {
     read_json(&run)
 }
 
+/// Reads `dir/run.json` as it is, without gathering parts (for `plan`, which writes nothing).
+///
+/// # Errors
+/// No readable manifest.
+pub fn read_run_as_is(dir: &Path) -> Result<serde_json::Value, ManifestError> {
+    read_json(&dir.join(RUN_JSON))
+}
+
 /// What [`merge`] gathered.
 #[derive(Debug)]
 pub struct Merged {

@@ -488,6 +488,22 @@ fn the_kubernetes_indexed_job_runs_its_shards_with_the_variables_kubernetes_sets
             "index {i} wrote no manifest"
         );
     }
+    // `export` (as `eval` and `report`) on the sharded folder gathers by itself.
+    assert!(!out.join("run.json").exists());
+    let evals = succeed(
+        symflow()
+            .arg("export")
+            .arg(&out)
+            .arg("--cache")
+            .arg(dir.join("cache"))
+            .args(["--item", "t0", "--node", "spec", "--what", "evals"]),
+    );
+    assert_eq!(
+        String::from_utf8_lossy(&evals.stdout).lines().count(),
+        100,
+        "k = 100 eigenvalues"
+    );
+    assert!(out.join("run.json").exists() && out.join("symmetry-space.json").exists());
     let margs: Vec<String> = mc["args"].as_array().unwrap().iter().map(subst).collect();
     succeed(symflow().args(&margs));
     let run = read(&out.join("run.json"));
