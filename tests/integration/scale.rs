@@ -128,6 +128,24 @@ fn assert_same_as_reference(out: &Path, single: &Path) {
     );
 }
 
+/// Waits for `child` to end, at most 3 minutes (a process waiting for a claim nobody takes over
+/// would otherwise hang the suite): its output, or a test failure naming `what`.
+fn finish(mut child: Child, what: &str) -> std::process::Output {
+    let t0 = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if t0.elapsed() > Duration::from_secs(180) {
+            let _ = child.kill();
+            let o = child.wait_with_output().unwrap();
+            panic!(
+                "{what} did not end in 3 min:\n{}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
 /// Waits for `path` (a trace) to hold at least `rows` rows, while `child` runs.
 fn wait_for_rows(child: &mut Child, path: &Path, rows: usize) {
     let t0 = Instant::now();
@@ -162,7 +180,7 @@ fn three_shards_compute_every_key_once_and_a_killed_shard_recomputes_only_its_mi
         .map(|i| spawn(&items, &out, &cache, &["-q", "--shard", &format!("{i}/3")]))
         .collect();
     for k in kids {
-        let o = k.wait_with_output().unwrap();
+        let o = finish(k, "a shard");
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
     let mut computed: BTreeMap<String, usize> = BTreeMap::new();
@@ -279,7 +297,7 @@ fn four_claiming_processes_do_every_item_once_and_take_over_a_killed_ones_claims
     assert!(!held_by_dead.is_empty(), "the killed process held no claim");
     let mut logs = String::new();
     for k in kids.into_iter().take(3) {
-        let o = k.wait_with_output().unwrap();
+        let o = finish(k, "a claiming process");
         let err = String::from_utf8_lossy(&o.stderr).to_string();
         assert!(o.status.success(), "{err}");
         logs.push_str(&err);
