@@ -2,8 +2,8 @@
 
 use clap::{Parser, Subcommand};
 use symflow::commands::{
-    bench_compare, bench_eigs, bench_engine, bench_paper, bench_render, bench_shards, cache, eigs,
-    eval, export, merge, report, run,
+    bench_compare, bench_eigs, bench_engine, bench_paper, bench_pipeline, bench_render,
+    bench_shards, cache, eigs, eval, export, merge, report, run,
 };
 use symflow::exit;
 
@@ -122,6 +122,9 @@ enum BenchCommand {
     /// symflow's symmetry 0 beside the Python peer (GIS + ZoomOut) on the same meshes:
     /// time and error against ground truth.
     Compare(bench_compare::BenchCompareArgs),
+    /// The whole pipeline per mesh as cold processes: seconds, per-stage seconds, peak RSS;
+    /// `--growth` runs tori from 5k to 1M vertices and fits the time's exponent.
+    Pipeline(bench_pipeline::BenchPipelineArgs),
     /// N static shards (processes, one thread each) against one process on the same meshes,
     /// cold stores, and the cost of the gather.
     Shards(bench_shards::BenchShardsArgs),
@@ -235,6 +238,7 @@ fn main() {
         Command::Bench(BenchCommand::Compare(args)) => bench_compare::run(args, par, threads),
         Command::Bench(BenchCommand::Render(args)) => bench_render::run(args),
         Command::Bench(BenchCommand::Shards(args)) => bench_shards::run(args),
+        Command::Bench(BenchCommand::Pipeline(args)) => bench_pipeline::run(args, threads),
         Command::Shapes => {
             for (name, what) in symflow::stages::shapes::BUILTIN_NAMES {
                 println!("builtin:{name:<20} {what}");

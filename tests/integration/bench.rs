@@ -111,3 +111,75 @@ fn bench_compare_scores_two_meshes_and_the_peer_when_installed() {
         assert_eq!(theirs[1].parse::<f64>().is_ok(), peer.is_some(), "{row}");
     }
 }
+
+#[test]
+fn bench_pipeline_writes_per_stage_times_and_a_growth_exponent_with_its_provenance() {
+    let d = scratch("bench", "pipeline");
+    let csv = d.join("pipeline.csv");
+    let o = succeed(
+        symflow()
+            .args([
+                "--threads",
+                "2",
+                "bench",
+                "pipeline",
+                "builtin:torus:40",
+                "builtin:torus:60",
+                "--csv",
+            ])
+            .arg(&csv),
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let head = lines.next().unwrap();
+    assert!(
+        head.starts_with("# symflow bench pipeline, symflow ") && head.contains(" cores, "),
+        "{head}"
+    );
+    let columns: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        &columns[..4],
+        ["mesh", "vertices", "process_s", "peak_rss_mb"]
+    );
+    for node in ["mesh", "spec", "fmap", "characterize"] {
+        assert!(columns.contains(&node), "no {node} column: {columns:?}");
+    }
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2);
+    // N × N/2 vertices; every stage timed; the process takes at least its stages' longest.
+    for (row, n) in rows.iter().zip([800, 1800]) {
+        assert_eq!(row[1], n.to_string(), "{row:?}");
+        let secs: Vec<f64> = row[2..].iter().map(|s| s.parse().unwrap()).collect();
+        assert!(secs.iter().all(|s| s.is_finite() && *s >= 0.0), "{row:?}");
+        assert!(
+            secs[0] >= secs[2..].iter().cloned().fold(0.0, f64::max),
+            "{row:?}"
+        );
+        assert!(secs[1] > 1.0, "peak RSS in MB: {row:?}");
+    }
+    assert!(stdout.contains("growth: time ∝ n^"), "{stdout}");
+}
+
+#[test]
+fn bench_shards_compares_shards_and_claims_with_one_process() {
+    let o = succeed(symflow().args([
+        "bench",
+        "shards",
+        "builtin:torus:20",
+        "builtin:torus:22",
+        "builtin:torus:24",
+        "builtin:capsule:16",
+    ]));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.starts_with("# symflow "), "{stdout}");
+    for row in [
+        "1 process",
+        "2 shards (items [",
+        "2 claiming processes",
+        "merge (of the shards)",
+        "speed-up: shards ",
+    ] {
+        assert!(stdout.contains(row), "no `{row}`:\n{stdout}");
+    }
+}
