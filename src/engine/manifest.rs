@@ -409,7 +409,7 @@ pub fn merge(dir: &Path) -> Result<Merged, ManifestError> {
                     _ => "different inputs",
                 };
                 return Err(mismatch(format!(
-                    "{} and {} come from {what} ({field} {} vs {}); merge the parts of one run only",
+                    "{} and {} come from {what} ({field} {} vs {}): merge the parts of one run only (remove the other run's run.shard-*/run.claim-* files, or give each run its own --out)",
                     name(0),
                     name(i),
                     parts[0][field],
@@ -421,7 +421,7 @@ pub fn merge(dir: &Path) -> Result<Merged, ManifestError> {
             || p["part"]["count"] != parts[0]["part"]["count"]
         {
             return Err(mismatch(format!(
-                "{} ({}) and {} ({}) are parts of different schedules or shard counts",
+                "{} ({}) and {} ({}) are parts of different schedules or shard counts: remove the other run's parts, or give each run its own --out",
                 name(0),
                 parts[0]["part"],
                 name(i),
