@@ -49,6 +49,32 @@ fn check(o: std::process::Output, what: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Seconds for `n` processes started at once on one `out` and `cache`, process `i` with the
+/// extra flags `flags(i)`.
+fn together(
+    args: &BenchShardsArgs,
+    meshes: &[String],
+    out: &Path,
+    cache: &Path,
+    n: usize,
+    what: &str,
+    flags: impl Fn(usize) -> Vec<String>,
+) -> anyhow::Result<f64> {
+    let t = Instant::now();
+    let kids = (0..n)
+        .map(|i| {
+            symflow_run(args, meshes, out, cache)
+                .args(flags(i))
+                .stderr(Stdio::piped())
+                .spawn()
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    for k in kids {
+        check(k.wait_with_output()?, what)?;
+    }
+    Ok(t.elapsed().as_secs_f64())
+}
+
 /// Runs `symflow bench shards`.
 ///
 /// # Errors
@@ -74,33 +100,26 @@ pub fn run(args: &BenchShardsArgs) -> anyhow::Result<()> {
     check(o, "the single process")?;
 
     let (out, cache) = (dir.join("sharded"), dir.join("cache-sharded"));
-    let t = Instant::now();
-    let kids = (0..n)
-        .map(|i| {
-            symflow_run(args, &meshes, &out, &cache)
-                .args(["--shard", &format!("{i}/{n}")])
-                .stderr(Stdio::piped())
-                .spawn()
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    for k in kids {
-        check(k.wait_with_output()?, "a shard")?;
-    }
-    let sharded = t.elapsed().as_secs_f64();
+    let sharded = together(args, &meshes, &out, &cache, n, "a shard", |i| {
+        vec!["--shard".into(), format!("{i}/{n}")]
+    })?;
     let (cout, ccache) = (dir.join("claimed"), dir.join("cache-claimed"));
-    let t = Instant::now();
-    let kids = (0..n)
-        .map(|i| {
-            symflow_run(args, &meshes, &cout, &ccache)
-                .args(["--schedule", "claim", "--worker", &format!("w{i}")])
-                .stderr(Stdio::piped())
-                .spawn()
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    for k in kids {
-        check(k.wait_with_output()?, "a claiming process")?;
-    }
-    let claimed = t.elapsed().as_secs_f64();
+    let claimed = together(
+        args,
+        &meshes,
+        &cout,
+        &ccache,
+        n,
+        "a claiming process",
+        |i| {
+            vec![
+                "--schedule".into(),
+                "claim".into(),
+                "--worker".into(),
+                format!("w{i}"),
+            ]
+        },
+    )?;
     let t = Instant::now();
     let mut merge = Command::new(std::env::current_exe()?);
     check(

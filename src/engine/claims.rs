@@ -18,12 +18,13 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, SystemTime, UNIX_EPOCH};
+use std::time::Duration;
 
 use serde::{Deserialize, Serialize};
 
 use super::exec::Item;
 use super::feed::{Feed, Next};
+use super::manifest::unix_now as now;
 
 /// The folder of claim files inside a run's output folder.
 pub const CLAIMS_DIR: &str = "claims";
@@ -43,12 +44,6 @@ pub struct Claim {
     pub renewed: f64,
     /// Lease length in seconds.
     pub lease_s: f64,
-}
-
-fn now() -> f64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0.0, |d| d.as_secs_f64())
 }
 
 /// The process's claim identity and lease.
