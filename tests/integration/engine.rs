@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::support::{
-    eigs_pipeline, files_below, item_outputs, json_vec, run_cmd, succeed, symflow,
+    eigs_pipeline, files_below, item_outputs, json_vec, node_records, run_cmd, succeed, symflow,
 };
 use std::process::{Command, Output};
 
@@ -34,16 +34,10 @@ pub(crate) fn run(pipe: &Path, out: &Path, cache: &Path, extra: &[&str]) -> Outp
 fn statuses(out: &Path) -> Vec<(String, String, String)> {
     let v: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("run.json")).unwrap()).unwrap();
-    let mut rows = Vec::new();
-    for item in v["items"].as_array().unwrap() {
-        for (node, n) in item["nodes"].as_object().unwrap() {
-            rows.push((
-                item["item"].as_str().unwrap().to_string(),
-                node.clone(),
-                n["status"].as_str().unwrap().to_string(),
-            ));
-        }
-    }
+    let mut rows: Vec<_> = node_records(&v)
+        .into_iter()
+        .map(|(item, node, status, _)| (item, node, status))
+        .collect();
     rows.sort();
     rows
 }

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use crate::support::{files_below, item_outputs, scratch, succeed, symflow};
+use crate::support::{files_below, item_outputs, node_records, scratch, succeed, symflow};
 
 /// 30 generated meshes (tori and capsules of 240–1 000 vertices), distinct content.
 fn thirty_meshes() -> Vec<String> {
@@ -47,22 +47,6 @@ fn reference(dir: &Path, items: &[String]) -> PathBuf {
 fn read(p: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display())))
         .unwrap()
-}
-
-/// (item, node) → (status, key) of a manifest's finished items.
-fn node_records(m: &serde_json::Value) -> Vec<(String, String, String, String)> {
-    let mut v = Vec::new();
-    for it in m["items"].as_array().unwrap() {
-        for (node, n) in it["nodes"].as_object().unwrap() {
-            v.push((
-                it["item"].as_str().unwrap().to_string(),
-                node.clone(),
-                n["status"].as_str().unwrap().to_string(),
-                n["key"].as_str().unwrap_or("").to_string(),
-            ));
-        }
-    }
-    v
 }
 
 /// The checkpoint keys in a store (`<kind>/<xx>/<key>.bin`).

@@ -246,3 +246,20 @@ pub fn eval_json(run: &Path) -> serde_json::Value {
     );
     serde_json::from_slice(&o.stdout).unwrap()
 }
+
+/// `(item, node, status, key)` for every node of every item of a manifest (`run.json` or a
+/// part's), the key empty where there is none.
+pub fn node_records(m: &serde_json::Value) -> Vec<(String, String, String, String)> {
+    let mut v = Vec::new();
+    for it in m["items"].as_array().unwrap() {
+        for (node, n) in it["nodes"].as_object().unwrap() {
+            v.push((
+                it["item"].as_str().unwrap().to_string(),
+                node.clone(),
+                n["status"].as_str().unwrap().to_string(),
+                n["key"].as_str().unwrap_or("").to_string(),
+            ));
+        }
+    }
+    v
+}
