@@ -18,6 +18,7 @@ pub mod detect;
 pub mod eigs;
 pub mod fmap;
 pub mod geodesic;
+pub mod lanes;
 pub mod laplacian;
 pub mod mesh;
 pub mod sample;

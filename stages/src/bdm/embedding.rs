@@ -11,6 +11,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::eigs::Spectrum;
+pub(crate) use crate::lanes::sq_dist;
 
 /// Parameters of `bdm`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -111,6 +112,21 @@ impl Embedding {
             .collect()
     }
 
+    /// `nearest[v] ← min(nearest[v], d_B(src, v))` for every vertex, `nearest` `(n_verts,)`:
+    /// [`Self::distances_from`] and the minimum in one pass (farthest-point sampling).
+    pub fn relax_nearest(&self, src: usize, nearest: &mut [f64]) {
+        const ROWS: usize = 256;
+        let s = self.row(src);
+        nearest
+            .par_chunks_mut(ROWS)
+            .zip(self.coords.par_chunks(ROWS * self.dim))
+            .for_each(|(near, rows)| {
+                for (a, r) in near.iter_mut().zip(rows.chunks(self.dim)) {
+                    *a = a.min(sq_dist(r, s).sqrt());
+                }
+            });
+    }
+
     /// Distances among `verts`, `(m, m)` (symmetric, so either major order).
     pub fn distance_matrix(&self, verts: &[u32]) -> Vec<f64> {
         let m = verts.len();
@@ -163,9 +179,4 @@ pub(crate) fn argmax(d: &[f64]) -> (usize, f64) {
                 (bi, bv)
             }
         })
-}
-
-/// `‖a − b‖²`.
-pub(crate) fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }

@@ -56,22 +56,73 @@ pub fn relative_l1(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// `values[v, j] = Σ_i φ_i(v)² · weights[j][i]` over `modes`, row-major `(n_verts, dim)`.
+///
+/// One matrix product: the row-major `(n_verts, dim)` result is the column-major
+/// `(dim, n_verts)` matrix `Wᵀ Sᵀ`, with `S = φ²` `(n_verts, |modes|)` and
+/// `W` `(|modes|, dim)` the weights as columns.
 pub(crate) fn weighted_squares(spec: &Spectrum, modes: &[usize], weights: &[Vec<f64>]) -> Vec<f64> {
-    use rayon::prelude::*;
+    use faer::linalg::matmul::matmul;
+    use faer::{Accum, Mat, MatMut};
     let n = spec.n_verts;
     let dim = weights.len();
+    let squares = Mat::<f64>::from_fn(n, modes.len(), |v, c| {
+        let x = spec.evecs[modes[c] * n + v];
+        x * x
+    });
+    let w = Mat::<f64>::from_fn(modes.len(), dim, |c, j| weights[j][c]);
     let mut out = vec![0.0; n * dim];
-    out.par_chunks_mut(dim).enumerate().for_each(|(v, row)| {
-        let sq: Vec<f64> = modes
-            .iter()
-            .map(|&i| {
-                let x = spec.evecs[i * n + v];
-                x * x
+    matmul(
+        MatMut::from_column_major_slice_mut(&mut out, dim, n),
+        Accum::Replace,
+        w.transpose(),
+        squares.transpose(),
+        1.0,
+        faer::get_global_parallelism(),
+    );
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eigs::{eigs, EigsOptions};
+    use crate::laplacian::{cotan_laplacian, LaplacianOptions};
+    use crate::shapes::icosphere;
+
+    #[test]
+    fn weighted_squares_is_the_defining_sum_for_every_vertex_and_weight() {
+        let ops = cotan_laplacian(&icosphere(2), &LaplacianOptions::default()).unwrap();
+        let spec = eigs(
+            &ops,
+            &EigsOptions {
+                k: 12,
+                ..Default::default()
+            },
+            faer::Par::Seq,
+        )
+        .unwrap();
+        let modes: Vec<usize> = (1..12).collect();
+        let weights: Vec<Vec<f64>> = (0..5)
+            .map(|j| {
+                modes
+                    .iter()
+                    .map(|&i| ((i * 7 + j * 3) % 5) as f64 + 0.5)
+                    .collect()
             })
             .collect();
-        for (r, w) in row.iter_mut().zip(weights) {
-            *r = sq.iter().zip(w).map(|(a, b)| a * b).sum();
+        let got = weighted_squares(&spec, &modes, &weights);
+        let n = spec.n_verts;
+        assert_eq!(got.len(), n * weights.len());
+        for v in 0..n {
+            for (j, w) in weights.iter().enumerate() {
+                let want: f64 = modes
+                    .iter()
+                    .zip(w)
+                    .map(|(&i, wi)| spec.evecs[i * n + v].powi(2) * wi)
+                    .sum();
+                let err = (got[v * weights.len() + j] - want).abs();
+                assert!(err <= 1e-12 * want.abs().max(1.0), "vertex {v}, weight {j}");
+            }
         }
-    });
-    out
+    }
 }

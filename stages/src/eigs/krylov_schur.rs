@@ -73,9 +73,7 @@ fn col_mut(m: MatMut<'_, f64>, j: usize) -> &mut [f64] {
         .as_slice_mut()
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
+use crate::lanes::dot;
 
 /// `w_c ← w_c − (w_iᵀ w_c) w_i` for `i < c`; returns the coefficient.
 fn subtract_projection(W: MatMut<'_, f64>, i: usize, c: usize) -> f64 {

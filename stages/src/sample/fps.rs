@@ -93,10 +93,7 @@ pub fn farthest_point_sampling(
         _ => None,
     };
     let add = |v: usize, nearest: &mut Vec<f64>| match opts.distance {
-        SampleDistance::Biharmonic => {
-            let d = emb.distances_from(v);
-            nearest.iter_mut().zip(d).for_each(|(a, b)| *a = a.min(b));
-        }
+        SampleDistance::Biharmonic => emb.relax_nearest(v, nearest),
         SampleDistance::Dijkstra => graph.as_ref().map_or((), |g| g.relax_from(v, nearest)),
         SampleDistance::Heat => {
             if let Some(h) = &heat {
