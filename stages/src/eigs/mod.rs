@@ -4,6 +4,7 @@
 mod dense;
 pub(crate) mod krylov_schur;
 mod options;
+mod row_solve;
 mod shift_invert;
 mod solve;
 
