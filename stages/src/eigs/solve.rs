@@ -192,49 +192,71 @@ fn finish(
     block_solves: usize,
     notes: Vec<String>,
 ) -> Result<Spectrum, EigsError> {
+    use rayon::prelude::*;
     let n = ops.n_verts();
     let mut order: Vec<usize> = (0..k).collect();
     order.sort_by(|&a, &b| evals[a].total_cmp(&evals[b]));
     let out_evals: Vec<f64> = order.iter().map(|&i| evals[i]).collect();
     // Column-major Φ in ascending order with the sign rule: the entry of largest magnitude
-    // (first on ties) is positive.
-    let mut evecs = Vec::with_capacity(n * k);
-    for &i in &order {
-        let col = Phi.col(i);
-        let mut arg = 0;
-        for r in 0..n {
-            if col[r].abs() > col[arg].abs() {
-                arg = r;
+    // (first on ties) is positive. Columns in parallel.
+    let mut evecs = vec![0.0; n * k];
+    evecs
+        .par_chunks_mut(n.max(1))
+        .zip(order.par_iter())
+        .for_each(|(dst, &i)| {
+            let col = Phi.col(i);
+            let mut arg = 0;
+            for r in 0..n {
+                if col[r].abs() > col[arg].abs() {
+                    arg = r;
+                }
             }
-        }
-        let sign = if col[arg] < 0.0 { -1.0 } else { 1.0 };
-        evecs.extend((0..n).map(|r| sign * col[r]));
-    }
+            let sign = if col[arg] < 0.0 { -1.0 } else { 1.0 };
+            for (r, d) in dst.iter_mut().enumerate() {
+                *d = sign * col[r];
+            }
+        });
     // True residuals ‖L φ − λ M φ‖ for all pairs in one pass over L, on a row-major copy of Φ
-    // (contiguous k-long rows; L is symmetric, so its CSC columns are its rows).
+    // (contiguous k-long rows; L is symmetric, so its CSC columns are its rows): row `j` of
+    // `LΦ` is column `j` of `L` against the rows of Φ, so rows are independent and run in
+    // parallel, each block of rows adding its squared residuals into its own sums.
     let mut phi_rm = vec![0.0; n * k];
-    for c in 0..k {
-        for r in 0..n {
-            phi_rm[r * k + c] = evecs[c * n + r];
+    phi_rm.par_chunks_mut(k).enumerate().for_each(|(r, row)| {
+        for (c, x) in row.iter_mut().enumerate() {
+            *x = evecs[c * n + r];
         }
-    }
-    let mut lphi = vec![0.0; n * k];
-    for (j, col) in ops.stiffness.outer_iterator().enumerate() {
-        let src = &phi_rm[j * k..(j + 1) * k];
-        for (i, &v) in col.iter() {
-            for (y, x) in lphi[i * k..(i + 1) * k].iter_mut().zip(src) {
-                *y += v * x;
+    });
+    const ROWS: usize = 1024;
+    let cols: Vec<_> = ops.stiffness.outer_iterator().collect();
+    let res2 = cols
+        .par_chunks(ROWS)
+        .enumerate()
+        .map(|(b, block)| {
+            let mut acc = vec![0.0; k];
+            let mut lrow = vec![0.0; k];
+            for (o, col) in block.iter().enumerate() {
+                let j = b * ROWS + o;
+                lrow.iter_mut().for_each(|y| *y = 0.0);
+                for (i, &v) in col.iter() {
+                    for (y, x) in lrow.iter_mut().zip(&phi_rm[i * k..(i + 1) * k]) {
+                        *y += v * x;
+                    }
+                }
+                let m = ops.mass[j];
+                for c in 0..k {
+                    let d = lrow[c] - out_evals[c] * m * phi_rm[j * k + c];
+                    acc[c] += d * d;
+                }
             }
-        }
-    }
-    let mut res2 = vec![0.0; k];
-    for r in 0..n {
-        let m = ops.mass[r];
-        for c in 0..k {
-            let d = lphi[r * k + c] - out_evals[c] * m * phi_rm[r * k + c];
-            res2[c] += d * d;
-        }
-    }
+            acc
+        })
+        .collect::<Vec<_>>()
+        // Blocks summed in order, so the residuals do not depend on the thread count.
+        .into_iter()
+        .fold(vec![0.0; k], |mut a, b| {
+            a.iter_mut().zip(&b).for_each(|(x, y)| *x += y);
+            a
+        });
     let residuals: Vec<f64> = res2.into_iter().map(f64::sqrt).collect();
     Ok(Spectrum {
         n_verts: n,
