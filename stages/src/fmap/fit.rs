@@ -117,11 +117,24 @@ fn col_major(m: &Mat<f64>) -> Vec<f64> {
 /// A row-major `(r, k)` buffer is the column-major `(k, r)` matrix `Xᵀ`, so this computes
 /// `Yᵀ = Cᵀ Xᵀ`, one sequential product per block of rows, the blocks in parallel.
 pub fn apply_rows(x: &[f64], c: &[f64], k: usize) -> Vec<f64> {
+    apply_rows_as(x, c, k, 1.0)
+}
+
+/// [`apply_rows`] in single precision (the searches' copy of the basis, see
+/// `nn::descend_f32`): half the memory traffic and twice the SIMD width.
+pub fn apply_rows_f32(x: &[f32], c: &[f32], k: usize) -> Vec<f32> {
+    apply_rows_as(x, c, k, 1.0)
+}
+
+fn apply_rows_as<T>(x: &[T], c: &[T], k: usize, one: T) -> Vec<T>
+where
+    T: faer::traits::ComplexField + Copy + Send + Sync + Default,
+{
     use faer::linalg::matmul::matmul;
     use faer::{Accum, MatMut, MatRef, Par};
     use rayon::prelude::*;
     const RB: usize = 512;
-    let mut y = vec![0.0; x.len()];
+    let mut y = vec![T::default(); x.len()];
     let ct = MatRef::from_column_major_slice(c, k, k).transpose();
     y.par_chunks_mut(RB * k)
         .zip(x.par_chunks(RB * k))
@@ -132,7 +145,7 @@ pub fn apply_rows(x: &[f64], c: &[f64], k: usize) -> Vec<f64> {
                 Accum::Replace,
                 ct,
                 MatRef::from_column_major_slice(xb, k, rows),
-                1.0,
+                one,
                 Par::Seq,
             );
         });

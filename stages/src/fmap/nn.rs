@@ -9,6 +9,7 @@ use rayon::prelude::*;
 
 use crate::bdm::sq_dist;
 use crate::geodesic::EdgeGraph;
+use crate::lanes::sq_dist_f32;
 
 /// Rows of the `(n, d)` column-major `src` (only the first `d` of its `ncols` columns),
 /// gathered as `(rows.len(), d)` row-major. `rows = None` takes all rows.
@@ -104,11 +105,7 @@ pub fn descend_f32(
     starts: &[u32],
 ) -> u32 {
     descend_by(graph, starts, |v| {
-        targets[v as usize * d..(v as usize + 1) * d]
-            .iter()
-            .zip(query)
-            .map(|(a, b)| (a - b) * (a - b))
-            .sum::<f32>() as f64
+        sq_dist_f32(&targets[v as usize * d..(v as usize + 1) * d], query) as f64
     })
 }
 
@@ -118,41 +115,89 @@ pub fn descend_f32(
 /// an earlier path is skipped (it ends where that path ended), and each distance is computed
 /// once: the starts are usually the images of neighbouring vertices, whose paths merge.
 fn descend_by(graph: &EdgeGraph, starts: &[u32], mut raw: impl FnMut(u32) -> f64) -> u32 {
-    let mut known: Vec<(u32, f64)> = Vec::with_capacity(64);
-    let mut dist = |v: u32| match known.iter().find(|e| e.0 == v) {
-        Some(&(_, x)) => x,
-        None => {
-            let x = raw(v);
-            known.push((v, x));
-            x
-        }
-    };
-    let mut passed: Vec<u32> = Vec::with_capacity(16);
-    let mut best = (f64::INFINITY, starts.first().copied().unwrap_or(0));
-    for &s in starts {
-        if passed.contains(&s) {
-            continue;
-        }
-        let (mut cur, mut dc) = (s, dist(s));
-        loop {
-            passed.push(cur);
-            let mut next = (dc, cur);
-            for &(w, _) in graph.neighbours(cur as usize) {
-                let dw = dist(w);
-                if dw < next.0 {
-                    next = (dw, w);
+    SCRATCH.with_borrow_mut(|memo| {
+        memo.clear();
+        let mut passed: Vec<u32> = Vec::with_capacity(16);
+        let mut best = (f64::INFINITY, starts.first().copied().unwrap_or(0));
+        for &s in starts {
+            if passed.contains(&s) {
+                continue;
+            }
+            let (mut cur, mut dc) = (s, memo.get_or(s, &mut raw));
+            loop {
+                passed.push(cur);
+                let mut next = (dc, cur);
+                for &(w, _) in graph.neighbours(cur as usize) {
+                    let dw = memo.get_or(w, &mut raw);
+                    if dw < next.0 {
+                        next = (dw, w);
+                    }
                 }
+                if next.1 == cur {
+                    break;
+                }
+                (dc, cur) = next;
             }
-            if next.1 == cur {
-                break;
+            if dc < best.0 {
+                best = (dc, cur);
             }
-            (dc, cur) = next;
         }
-        if dc < best.0 {
-            best = (dc, cur);
+        best.1
+    })
+}
+
+thread_local! {
+    /// One descent's distances, reused by every descent on the thread.
+    static SCRATCH: std::cell::RefCell<Memo> = std::cell::RefCell::new(Memo::new());
+}
+
+/// Distances computed during one descent: a small open-addressing table keyed by vertex
+/// (a descent touches a few dozen vertices), cleared in `O(touched)`.
+struct Memo {
+    keys: Vec<u32>,
+    vals: Vec<f64>,
+    used: Vec<usize>,
+}
+
+impl Memo {
+    const SLOTS: usize = 512;
+    /// Past this many entries, distances are computed without being kept (a descent that long
+    /// is rare, and a fuller table would slow every lookup).
+    const MAX_USED: usize = Self::SLOTS * 3 / 4;
+
+    fn new() -> Self {
+        Self {
+            keys: vec![u32::MAX; Self::SLOTS],
+            vals: vec![0.0; Self::SLOTS],
+            used: Vec::with_capacity(Self::MAX_USED),
         }
     }
-    best.1
+
+    fn clear(&mut self) {
+        for &i in &self.used {
+            self.keys[i] = u32::MAX;
+        }
+        self.used.clear();
+    }
+
+    /// The kept distance of `v`, or `raw(v)`, kept while there is room.
+    fn get_or(&mut self, v: u32, raw: &mut impl FnMut(u32) -> f64) -> f64 {
+        let mut i = (v.wrapping_mul(0x9E37_79B1) >> 23) as usize % Self::SLOTS;
+        loop {
+            match self.keys[i] {
+                k if k == v => return self.vals[i],
+                u32::MAX => break,
+                _ => i = (i + 1) % Self::SLOTS,
+            }
+        }
+        let x = raw(v);
+        if self.used.len() < Self::MAX_USED {
+            self.keys[i] = v;
+            self.vals[i] = x;
+            self.used.push(i);
+        }
+        x
+    }
 }
 
 /// The smallest entry and its first index (`(∞, 0)` when none is below ∞). Lane-wise minima
@@ -175,4 +220,57 @@ fn argmin(col: &[f32]) -> (f32, usize) {
 
 fn sq_norm(a: &[f64]) -> f64 {
     a.iter().map(|x| x * x).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes::icosphere;
+
+    /// Vertex positions of a sphere as a 3-column embedding, and points on the sphere as
+    /// queries: the squared distance to a point of the sphere has no local minimum on the
+    /// mesh graph but the nearest vertex, so the descent must find the exhaustive answer.
+    #[test]
+    fn descent_finds_the_exhaustive_nearest_vertex_on_a_sphere() {
+        let mesh = icosphere(4);
+        let graph = EdgeGraph::new(&mesh);
+        let targets: Vec<f64> = mesh.positions.iter().flatten().copied().collect();
+        let t32: Vec<f32> = targets.iter().map(|&x| x as f32).collect();
+        let queries: Vec<f64> = (0..200)
+            .flat_map(|i| {
+                let (a, b) = (i as f64 * 0.7, i as f64 * 1.3);
+                [a.cos() * b.sin(), a.sin() * b.sin(), b.cos()]
+            })
+            .collect();
+        let exact = nearest_rows(&queries, &targets, 3);
+        for (q, &want) in queries.chunks(3).zip(&exact) {
+            // Start far away (vertex 0) and from two starts, one repeated.
+            assert_eq!(descend(&graph, &targets, 3, q, &[0]), want);
+            assert_eq!(descend(&graph, &targets, 3, q, &[0, 5, 0]), want);
+            let q32: Vec<f32> = q.iter().map(|&x| x as f32).collect();
+            assert_eq!(descend_f32(&graph, &t32, 3, &q32, &[7]), want);
+        }
+    }
+
+    #[test]
+    fn a_descent_longer_than_the_memo_still_ends_at_the_minimum() {
+        // A 100 × 100 grid, from one corner towards a point beyond the opposite one: the descent
+        // crosses the grid, touching more vertices than the memo keeps.
+        let mesh = crate::shapes::square_patch(100);
+        let graph = EdgeGraph::new(&mesh);
+        let targets: Vec<f64> = mesh.positions.iter().flatten().copied().collect();
+        let far = [5.0, 5.0, 0.0];
+        let want = nearest_rows(&far, &targets, 3)[0];
+        let touched = std::cell::Cell::new(0);
+        let end = descend_by(&graph, &[0], |v| {
+            touched.set(touched.get() + 1);
+            sq_dist(&targets[v as usize * 3..v as usize * 3 + 3], &far)
+        });
+        assert_eq!(end, want);
+        assert!(
+            touched.get() > Memo::MAX_USED,
+            "{} distances",
+            touched.get()
+        );
+    }
 }

@@ -14,8 +14,10 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::fit::{apply_rows, fit_rows, nearest_involution, nearest_orthogonal, RowFitter};
-use super::nn::{descend, descend_f32, gather_rows, nearest_rows};
+use super::fit::{
+    apply_rows, apply_rows_f32, fit_rows, nearest_involution, nearest_orthogonal, RowFitter,
+};
+use super::nn::{descend_f32, gather_rows, nearest_rows};
 use super::orientation::{reversed_fraction, sample_triangles, vertex_normals};
 use super::partial::{distortion, probes};
 use crate::bdm::Embedding;
@@ -200,7 +202,12 @@ fn zoomout_on_samples(
 }
 
 /// Euclidean farthest-point samples of the vertex positions, from vertex 0.
+///
+/// Each round updates the distances to the samples and finds the farthest vertex in one
+/// pass over blocks of vertices in parallel; the blocks' maxima are combined in order, so the
+/// farthest vertex is the first of the largest, as in a sequential pass.
 pub fn euclidean_fps(mesh: &Mesh, count: usize) -> Vec<u32> {
+    const BLOCK: usize = 4096;
     let n = mesh.n_verts();
     let count = count.min(n);
     let mut near = vec![f64::INFINITY; n];
@@ -209,16 +216,24 @@ pub fn euclidean_fps(mesh: &Mesh, count: usize) -> Vec<u32> {
     for _ in 0..count {
         out.push(v as u32);
         let p = mesh.positions[v];
-        let mut far = (0.0, 0usize);
-        for (i, q) in mesh.positions.iter().enumerate() {
-            let d = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
-            if d < near[i] {
-                near[i] = d;
-            }
-            if near[i] > far.0 {
-                far = (near[i], i);
-            }
-        }
+        let far = near
+            .par_chunks_mut(BLOCK)
+            .zip(mesh.positions.par_chunks(BLOCK))
+            .enumerate()
+            .map(|(b, (near, pos))| {
+                let mut far = (0.0, 0usize);
+                for (i, (ni, q)) in near.iter_mut().zip(pos).enumerate() {
+                    let d = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+                    if d < *ni {
+                        *ni = d;
+                    }
+                    if *ni > far.0 {
+                        far = (*ni, b * BLOCK + i);
+                    }
+                }
+                far
+            })
+            .reduce(|| (0.0, 0usize), |a, b| if b.0 > a.0 { b } else { a });
         v = far.1;
     }
     out
@@ -331,7 +346,9 @@ pub fn global_map(
     } else {
         notes.push("final search by greedy descent from sample images".into());
         let label = graph.voronoi(&samples);
-        let y = apply_rows(&x_all, &c, kf);
+        // In single precision, as the dense iterations below (see `descend_f32`).
+        let x32 = to_f32(&x_all);
+        let y = apply_rows_f32(&x32, &to_f32(&c), kf);
         (0..n)
             .into_par_iter()
             .map(|v| {
@@ -342,7 +359,7 @@ pub fn global_map(
                         (l != u32::MAX).then(|| samples[t_s[l as usize] as usize])
                     })
                     .collect();
-                descend(&graph, &x_all, kf, &y[v * kf..(v + 1) * kf], &dedup(starts))
+                descend_f32(&graph, &x32, kf, &y[v * kf..(v + 1) * kf], &dedup(starts))
             })
             .collect()
     };
@@ -380,11 +397,9 @@ pub fn global_map(
         } else if opts.orthogonal {
             c = nearest_orthogonal(&c, k);
         }
-        let x_k = (k < kr).then(|| leading_cols(&x_r, kr, k));
-        let y = to_f32(&apply_rows(x_k.as_deref().unwrap_or(&x_r), &c, k));
-        drop(x_k);
         let x32_k = (k < kr).then(|| leading_cols(&x32_r, kr, k));
         let x32 = x32_k.as_deref().unwrap_or(&x32_r);
+        let y = apply_rows_f32(x32, &to_f32(&c), k);
         let prev = map;
         map = (0..n)
             .into_par_iter()
@@ -464,4 +479,36 @@ fn leading_cols<T: Copy>(x: &[T], d: usize, k: usize) -> Vec<T> {
     x.chunks(d)
         .flat_map(|row| row[..k].iter().copied())
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes::icosphere;
+
+    /// The sequential definition: the first vertex of largest distance to the samples.
+    fn fps_sequential(mesh: &Mesh, count: usize) -> Vec<u32> {
+        let d2 = |a: [f64; 3], b: [f64; 3]| (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>();
+        let mut near = vec![f64::INFINITY; mesh.n_verts()];
+        let mut out = vec![0u32];
+        while out.len() < count {
+            let p = mesh.positions[*out.last().unwrap() as usize];
+            let mut far = (0.0, 0);
+            for (i, q) in mesh.positions.iter().enumerate() {
+                near[i] = near[i].min(d2(p, *q));
+                if near[i] > far.0 {
+                    far = (near[i], i);
+                }
+            }
+            out.push(far.1 as u32);
+        }
+        out
+    }
+
+    #[test]
+    fn parallel_farthest_points_equal_the_sequential_definition() {
+        // 10,242 vertices: three blocks, the last partial; the sphere has many exact ties.
+        let mesh = icosphere(5);
+        assert_eq!(euclidean_fps(&mesh, 300), fps_sequential(&mesh, 300));
+    }
 }
