@@ -14,8 +14,9 @@ use faer::{Mat, Side};
 /// weights `(r,)`, `evals` `(k,)`.
 pub fn fit_rows(a: &[f64], b: &[f64], w: &[f64], evals: &[f64], k: usize, mu: f64) -> Vec<f64> {
     let r = w.len();
-    let am = Mat::<f64>::from_fn(r, k, |i, j| a[i * k + j] * w[i].sqrt());
-    let bm = Mat::<f64>::from_fn(r, k, |i, j| b[i * k + j] * w[i].sqrt());
+    let sw: Vec<f64> = w.iter().map(|x| x.sqrt()).collect();
+    let am = Mat::<f64>::from_fn(r, k, |i, j| a[i * k + j] * sw[i]);
+    let bm = Mat::<f64>::from_fn(r, k, |i, j| b[i * k + j] * sw[i]);
     let g = am.transpose() * &am;
     let rhs = am.transpose() * &bm;
     let trace: f64 = (0..k).map(|i| g[(i, i)]).sum();

@@ -200,22 +200,37 @@ impl Memo {
     }
 }
 
-/// The smallest entry and its first index (`(∞, 0)` when none is below ∞). Lane-wise minima
-/// over chunks of 16 (vectorizable), then one search for the first position of the minimum.
+/// The smallest entry and its first index (`(∞, 0)` when none is below ∞), in one pass:
+/// 16 lanes each keep their minimum and where it first occurred (vectorizable compares and
+/// selects); the answer is the smallest lane minimum at the lowest index among equal ones.
 fn argmin(col: &[f32]) -> (f32, usize) {
-    let mut lanes = [f32::INFINITY; 16];
-    let chunks = col.chunks_exact(16);
+    const L: usize = 16;
+    let mut val = [f32::INFINITY; L];
+    let mut idx = [0u32; L];
+    let chunks = col.chunks_exact(L);
     let rest = chunks.remainder();
-    for c in chunks {
-        for (l, &x) in lanes.iter_mut().zip(c) {
-            *l = if x < *l { x } else { *l };
+    for (c, xs) in chunks.enumerate() {
+        let base = (c * L) as u32;
+        for l in 0..L {
+            let better = xs[l] < val[l];
+            val[l] = if better { xs[l] } else { val[l] };
+            idx[l] = if better { base + l as u32 } else { idx[l] };
         }
     }
-    let m = lanes
-        .iter()
-        .chain(rest)
-        .fold(f32::INFINITY, |a, &b| if b < a { b } else { a });
-    (m, col.iter().position(|&x| x == m).unwrap_or(0))
+    let mut best = (f32::INFINITY, 0usize);
+    for l in 0..L {
+        let i = idx[l] as usize;
+        if val[l] < best.0 || (val[l] == best.0 && val[l] < f32::INFINITY && i < best.1) {
+            best = (val[l], i);
+        }
+    }
+    let offset = col.len() - rest.len();
+    for (j, &x) in rest.iter().enumerate() {
+        if x < best.0 {
+            best = (x, offset + j);
+        }
+    }
+    best
 }
 
 fn sq_norm(a: &[f64]) -> f64 {
@@ -250,6 +265,27 @@ mod tests {
             let q32: Vec<f32> = q.iter().map(|&x| x as f32).collect();
             assert_eq!(descend_f32(&graph, &t32, 3, &q32, &[7]), want);
         }
+    }
+
+    #[test]
+    fn argmin_is_the_first_smallest_entry() {
+        for len in [0, 1, 5, 16, 17, 33, 100, 1500] {
+            for rep in [1, 3, 7] {
+                // Values with many repeats, so ties across lanes and the remainder occur.
+                let col: Vec<f32> = (0..len)
+                    .map(|i| ((i * 37 + rep) % (11 * rep)) as f32)
+                    .collect();
+                let want = col
+                    .iter()
+                    .enumerate()
+                    .fold(
+                        (f32::INFINITY, 0),
+                        |b, (i, &x)| if x < b.0 { (x, i) } else { b },
+                    );
+                assert_eq!(argmin(&col), want, "len {len}, rep {rep}");
+            }
+        }
+        assert_eq!(argmin(&[f32::INFINITY; 20]), (f32::INFINITY, 0));
     }
 
     #[test]

@@ -208,32 +208,45 @@ fn zoomout_on_samples(
 /// farthest vertex is the first of the largest, as in a sequential pass.
 pub fn euclidean_fps(mesh: &Mesh, count: usize) -> Vec<u32> {
     const BLOCK: usize = 4096;
+    /// Below this many vertices a round is too short to share (rayon's dispatch per round
+    /// would cost more than it saves over the `count` rounds).
+    const PARALLEL_FROM: usize = 4 * BLOCK;
     let n = mesh.n_verts();
     let count = count.min(n);
     let mut near = vec![f64::INFINITY; n];
     let mut out = Vec::with_capacity(count);
     let mut v = 0usize;
+    // One block's update: the new distances and the block's farthest vertex (first of ties).
+    let relax = |p: [f64; 3], b: usize, near: &mut [f64], pos: &[[f64; 3]]| {
+        let mut far = (0.0, 0usize);
+        for (i, (ni, q)) in near.iter_mut().zip(pos).enumerate() {
+            let d = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+            if d < *ni {
+                *ni = d;
+            }
+            if *ni > far.0 {
+                far = (*ni, b * BLOCK + i);
+            }
+        }
+        far
+    };
+    let later_if_larger = |a: (f64, usize), b: (f64, usize)| if b.0 > a.0 { b } else { a };
     for _ in 0..count {
         out.push(v as u32);
         let p = mesh.positions[v];
-        let far = near
-            .par_chunks_mut(BLOCK)
-            .zip(mesh.positions.par_chunks(BLOCK))
-            .enumerate()
-            .map(|(b, (near, pos))| {
-                let mut far = (0.0, 0usize);
-                for (i, (ni, q)) in near.iter_mut().zip(pos).enumerate() {
-                    let d = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
-                    if d < *ni {
-                        *ni = d;
-                    }
-                    if *ni > far.0 {
-                        far = (*ni, b * BLOCK + i);
-                    }
-                }
-                far
-            })
-            .reduce(|| (0.0, 0usize), |a, b| if b.0 > a.0 { b } else { a });
+        let far = if n >= PARALLEL_FROM {
+            near.par_chunks_mut(BLOCK)
+                .zip(mesh.positions.par_chunks(BLOCK))
+                .enumerate()
+                .map(|(b, (near, pos))| relax(p, b, near, pos))
+                .reduce(|| (0.0, 0usize), later_if_larger)
+        } else {
+            near.chunks_mut(BLOCK)
+                .zip(mesh.positions.chunks(BLOCK))
+                .enumerate()
+                .map(|(b, (near, pos))| relax(p, b, near, pos))
+                .fold((0.0, 0usize), later_if_larger)
+        };
         v = far.1;
     }
     out
@@ -507,8 +520,15 @@ mod tests {
 
     #[test]
     fn parallel_farthest_points_equal_the_sequential_definition() {
-        // 10,242 vertices: three blocks, the last partial; the sphere has many exact ties.
-        let mesh = icosphere(5);
-        assert_eq!(euclidean_fps(&mesh, 300), fps_sequential(&mesh, 300));
+        // 10,242 vertices (three blocks, the last partial) and 40,962 (parallel rounds); the
+        // sphere has many exact ties.
+        for level in [5, 6] {
+            let mesh = icosphere(level);
+            assert_eq!(
+                euclidean_fps(&mesh, 200),
+                fps_sequential(&mesh, 200),
+                "level {level}"
+            );
+        }
     }
 }
