@@ -86,7 +86,9 @@ pub enum Event {
     /// The feed has nothing to start for now (items held by other processes): a moment to
     /// save what is pending (manifests, claims).
     Idle,
-    /// Every node of an item is resolved; `outputs[node]` holds what was produced.
+    /// Every node of an item is resolved; `outputs[node]` holds what a sink produced (the
+    /// outputs of other nodes are released as soon as all their consumers have started, so
+    /// an item holds only the artifacts still to be read).
     ItemDone {
         item: usize,
         outcomes: Vec<NodeOutcome>,
@@ -133,6 +135,8 @@ enum Msg {
 struct ItemState {
     outcomes: Vec<Option<NodeOutcome>>,
     records: Vec<Option<Arc<Record>>>,
+    /// Nodes whose job has been sent (they hold their inputs themselves).
+    dispatched: Vec<bool>,
     resolved: usize,
 }
 
@@ -149,6 +153,14 @@ pub fn execute(
 ) {
     let n_nodes = plan.nodes.len();
     let sinks: HashSet<usize> = plan.sinks().into_iter().collect();
+    // Consumers of each node: a non-sink's record is dropped once they all have started.
+    let consumers: Vec<Vec<usize>> = (0..n_nodes)
+        .map(|p| {
+            (0..n_nodes)
+                .filter(|&c| plan.nodes[c].inputs.iter().any(|&(q, _)| q == p))
+                .collect()
+        })
+        .collect();
     let (done_tx, done_rx) = unbounded::<Msg>();
     let mut job_txs: Vec<Sender<Job>> = Vec::new();
     let mut job_rxs: Vec<Receiver<Job>> = Vec::new();
@@ -193,6 +205,7 @@ pub fn execute(
             states[i] = Some(ItemState {
                 outcomes: vec![None; n_nodes],
                 records: vec![None; n_nodes],
+                dispatched: vec![false; n_nodes],
                 resolved: 0,
             });
             for &s in &sources {
@@ -331,6 +344,7 @@ pub fn execute(
                             .map(|&(p, _)| state.records[p].clone().expect("checked"))
                             .collect();
                         let ports = c.inputs.iter().map(|&(_, o)| o).collect();
+                        state.dispatched[ci] = true;
                         let _ = job_txs[ci].send(Job {
                             item,
                             node: ci,
@@ -358,6 +372,17 @@ pub fn execute(
                         state.resolved += 1;
                         stack.push(ci);
                     }
+                }
+            }
+            // Release what no one will read: outputs of non-sinks whose consumers have all
+            // started (their jobs hold the inputs they need) or were skipped.
+            for (p, cs) in consumers.iter().enumerate() {
+                if !cs.is_empty()
+                    && cs
+                        .iter()
+                        .all(|&c| state.dispatched[c] || state.outcomes[c].is_some())
+                {
+                    state.records[p] = None;
                 }
             }
             if state.resolved == n_nodes {
@@ -621,5 +646,88 @@ mod tests {
             };
             assert_eq!(done[1].1, expected, "{strategy:?}");
         }
+    }
+
+    /// Passes its input mesh on (a consumer for the release test).
+    struct PassMesh;
+
+    impl DynStage for PassMesh {
+        fn kind(&self) -> &'static str {
+            "test_pass"
+        }
+        fn version(&self) -> u32 {
+            1
+        }
+        fn inputs(&self) -> &'static [Port] {
+            const IN: &[Port] = &[Port::new("mesh", ArtifactKind::Mesh)];
+            IN
+        }
+        fn outputs(&self) -> &'static [Port] {
+            const OUT: &[Port] = &[Port::new("mesh", ArtifactKind::Mesh)];
+            OUT
+        }
+        fn canonical_params(&self) -> &str {
+            "()"
+        }
+        fn run(&self, inputs: &[&Artifact], _: &StageCtx<'_>) -> Result<Vec<Artifact>, StageError> {
+            Ok(vec![inputs[0].clone()])
+        }
+    }
+
+    #[test]
+    fn intermediate_outputs_are_released_and_sinks_kept() {
+        let node = |id: &str, stage: Box<dyn DynStage>, inputs: Vec<(usize, usize)>| PlanNode {
+            id: id.into(),
+            stage,
+            inputs,
+            workers: 1,
+            error_strategy: ErrorStrategy::Terminate,
+            keep: Keep::None,
+            pos: Pos::default(),
+        };
+        // src → a → b, and src → b's sibling c: src is released once a and c have started, a
+        // once b has; b and c are sinks.
+        let plan = Plan {
+            source: Source {
+                name: "test".into(),
+                text: String::new(),
+            },
+            nodes: vec![
+                node("src", Box::new(PanicOnBoom), vec![]),
+                node("a", Box::new(PassMesh), vec![(0, 0)]),
+                node("b", Box::new(PassMesh), vec![(1, 0)]),
+                node("c", Box::new(PassMesh), vec![(0, 0)]),
+            ],
+            digest: String::new(),
+        };
+        let items = [item("one"), item("two")];
+        let opts = ExecOptions {
+            jobs: 2,
+            par: faer::Par::Seq,
+            force: Default::default(),
+            cancel: Arc::new(AtomicBool::new(false)),
+            max_memory: None,
+            estimates: Vec::new(),
+        };
+        let mut seen = 0;
+        execute(
+            &plan,
+            &items,
+            None,
+            &opts,
+            &mut super::super::feed::InOrder::all(items.len()),
+            &mut |e| {
+                if let Event::ItemDone {
+                    outcomes, outputs, ..
+                } = e
+                {
+                    seen += 1;
+                    assert!(outcomes.iter().all(|o| o.status == Status::Computed));
+                    let kept: Vec<bool> = outputs.iter().map(Option::is_some).collect();
+                    assert_eq!(kept, [false, false, true, true]);
+                }
+            },
+        );
+        assert_eq!(seen, 2);
     }
 }
