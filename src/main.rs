@@ -151,7 +151,22 @@ fn exit_quietly_on_broken_pipe() {
     }));
 }
 
+/// A binary built for x86-64-v3 (`.cargo/config.toml`) on a CPU without AVX2/FMA would die
+/// of an illegal instruction somewhere in the numerics; say so up front instead (exit 2).
+fn check_cpu() {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    if !(std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma"))
+    {
+        eprintln!(
+            "symflow: error: this binary was built for x86-64-v3 (AVX2 and FMA) and this CPU \
+             lacks them; rebuild it for the baseline: RUSTFLAGS=\"-C target-cpu=x86-64\" cargo build --release"
+        );
+        std::process::exit(2);
+    }
+}
+
 fn main() {
+    check_cpu();
     exit_quietly_on_broken_pipe();
     let cli = Cli::parse();
     let level = if cli.quiet {
