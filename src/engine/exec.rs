@@ -587,6 +587,34 @@ mod tests {
         }
     }
 
+    fn exec_opts(jobs: usize) -> ExecOptions {
+        ExecOptions {
+            jobs,
+            par: faer::Par::Seq,
+            force: Default::default(),
+            cancel: Arc::new(AtomicBool::new(false)),
+            max_memory: None,
+            estimates: Vec::new(),
+        }
+    }
+
+    fn node(
+        id: &str,
+        stage: Box<dyn DynStage>,
+        inputs: Vec<(usize, usize)>,
+        error_strategy: ErrorStrategy,
+    ) -> PlanNode {
+        PlanNode {
+            id: id.into(),
+            stage,
+            inputs,
+            workers: 1,
+            error_strategy,
+            keep: Keep::None,
+            pos: Pos::default(),
+        }
+    }
+
     fn item(name: &str) -> Item {
         Item {
             name: name.into(),
@@ -603,26 +631,11 @@ mod tests {
                     name: "test".into(),
                     text: String::new(),
                 },
-                nodes: vec![PlanNode {
-                    id: "src".into(),
-                    stage: Box::new(PanicOnBoom),
-                    inputs: vec![],
-                    workers: 1,
-                    error_strategy: strategy,
-                    keep: Keep::None,
-                    pos: Pos::default(),
-                }],
+                nodes: vec![node("src", Box::new(PanicOnBoom), vec![], strategy)],
                 digest: String::new(),
             };
             let items = [item("boom"), item("fine")];
-            let opts = ExecOptions {
-                jobs: 1,
-                par: faer::Par::Seq,
-                force: Default::default(),
-                cancel: Arc::new(AtomicBool::new(false)),
-                max_memory: None,
-                estimates: Vec::new(),
-            };
+            let opts = exec_opts(1);
             let mut done = Vec::new();
             execute(
                 &plan,
@@ -676,15 +689,6 @@ mod tests {
 
     #[test]
     fn intermediate_outputs_are_released_and_sinks_kept() {
-        let node = |id: &str, stage: Box<dyn DynStage>, inputs: Vec<(usize, usize)>| PlanNode {
-            id: id.into(),
-            stage,
-            inputs,
-            workers: 1,
-            error_strategy: ErrorStrategy::Terminate,
-            keep: Keep::None,
-            pos: Pos::default(),
-        };
         // src → a → b, and src → b's sibling c: src is released once a and c have started, a
         // once b has; b and c are sinks.
         let plan = Plan {
@@ -693,22 +697,35 @@ mod tests {
                 text: String::new(),
             },
             nodes: vec![
-                node("src", Box::new(PanicOnBoom), vec![]),
-                node("a", Box::new(PassMesh), vec![(0, 0)]),
-                node("b", Box::new(PassMesh), vec![(1, 0)]),
-                node("c", Box::new(PassMesh), vec![(0, 0)]),
+                node(
+                    "src",
+                    Box::new(PanicOnBoom),
+                    vec![],
+                    ErrorStrategy::Terminate,
+                ),
+                node(
+                    "a",
+                    Box::new(PassMesh),
+                    vec![(0, 0)],
+                    ErrorStrategy::Terminate,
+                ),
+                node(
+                    "b",
+                    Box::new(PassMesh),
+                    vec![(1, 0)],
+                    ErrorStrategy::Terminate,
+                ),
+                node(
+                    "c",
+                    Box::new(PassMesh),
+                    vec![(0, 0)],
+                    ErrorStrategy::Terminate,
+                ),
             ],
             digest: String::new(),
         };
         let items = [item("one"), item("two")];
-        let opts = ExecOptions {
-            jobs: 2,
-            par: faer::Par::Seq,
-            force: Default::default(),
-            cancel: Arc::new(AtomicBool::new(false)),
-            max_memory: None,
-            estimates: Vec::new(),
-        };
+        let opts = exec_opts(2);
         let mut seen = 0;
         execute(
             &plan,
