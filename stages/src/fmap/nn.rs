@@ -44,45 +44,49 @@ pub fn nearest_rows(queries: &[f64], targets: &[f64], d: usize) -> Vec<u32> {
     let mut out = vec![0u32; queries.len() / d];
     out.par_chunks_mut(QB)
         .zip(queries.par_chunks(QB * d))
-        .for_each(|(dst, qs)| {
-            let b = dst.len();
-            let qa = Mat::<f32>::from_fn(d + 1, b, |j, i| {
-                if j < d {
-                    (-2.0 * qs[i * d + j]) as f32
-                } else {
-                    1.0
-                }
-            });
-            let mut g = Mat::<f32>::zeros(TB.min(t), b);
-            let mut best = vec![(f32::INFINITY, 0u32); b];
-            for t0 in (0..t).step_by(TB) {
-                let tl = TB.min(t - t0);
-                let mut gv = g.as_mut().subrows_mut(0, tl);
-                matmul(
-                    gv.rb_mut(),
-                    Accum::Replace,
-                    xa.as_ref().subrows(t0, tl),
-                    qa.as_ref(),
-                    1.0,
-                    Par::Seq,
-                );
-                for (i, bi) in best.iter_mut().enumerate() {
-                    let col = gv
-                        .rb()
-                        .col(i)
-                        .try_as_col_major()
-                        .expect("contiguous")
-                        .as_slice();
-                    let (s, j) = argmin(col);
-                    if s < bi.0 {
-                        *bi = (s, (t0 + j) as u32);
+        // One product buffer per rayon task, not per block of queries (it is overwritten).
+        .for_each_init(
+            || Mat::<f32>::zeros(TB.min(t), QB),
+            |g_all, (dst, qs)| {
+                let b = dst.len();
+                let qa = Mat::<f32>::from_fn(d + 1, b, |j, i| {
+                    if j < d {
+                        (-2.0 * qs[i * d + j]) as f32
+                    } else {
+                        1.0
+                    }
+                });
+                let mut g = g_all.as_mut().subcols_mut(0, b);
+                let mut best = vec![(f32::INFINITY, 0u32); b];
+                for t0 in (0..t).step_by(TB) {
+                    let tl = TB.min(t - t0);
+                    let mut gv = g.as_mut().subrows_mut(0, tl);
+                    matmul(
+                        gv.rb_mut(),
+                        Accum::Replace,
+                        xa.as_ref().subrows(t0, tl),
+                        qa.as_ref(),
+                        1.0,
+                        Par::Seq,
+                    );
+                    for (i, bi) in best.iter_mut().enumerate() {
+                        let col = gv
+                            .rb()
+                            .col(i)
+                            .try_as_col_major()
+                            .expect("contiguous")
+                            .as_slice();
+                        let (s, j) = argmin(col);
+                        if s < bi.0 {
+                            *bi = (s, (t0 + j) as u32);
+                        }
                     }
                 }
-            }
-            for (o, bi) in dst.iter_mut().zip(&best) {
-                *o = bi.1;
-            }
-        });
+                for (o, bi) in dst.iter_mut().zip(&best) {
+                    *o = bi.1;
+                }
+            },
+        );
     out
 }
 
@@ -200,37 +204,37 @@ impl Memo {
     }
 }
 
-/// The smallest entry and its first index (`(∞, 0)` when none is below ∞), in one pass:
-/// 16 lanes each keep their minimum and where it first occurred (vectorizable compares and
-/// selects); the answer is the smallest lane minimum at the lowest index among equal ones.
+/// The smallest entry and its first index (`(∞, 0)` when none is below ∞).
+///
+/// Two vectorizable passes: lane-wise minima over chunks of 16, then the first chunk holding
+/// the minimum (an OR of 16 compares per chunk, stopping at that chunk; half a pass on
+/// average), searched in full. Tracking indices in the first pass, or one early-exit scan,
+/// does not vectorize: this search is most of ZoomOut's time on the samples.
 fn argmin(col: &[f32]) -> (f32, usize) {
     const L: usize = 16;
-    let mut val = [f32::INFINITY; L];
-    let mut idx = [0u32; L];
+    let mut lanes = [f32::INFINITY; L];
     let chunks = col.chunks_exact(L);
     let rest = chunks.remainder();
-    for (c, xs) in chunks.enumerate() {
-        let base = (c * L) as u32;
-        for l in 0..L {
-            let better = xs[l] < val[l];
-            val[l] = if better { xs[l] } else { val[l] };
-            idx[l] = if better { base + l as u32 } else { idx[l] };
+    for c in chunks.clone() {
+        for (l, &x) in lanes.iter_mut().zip(c) {
+            *l = if x < *l { x } else { *l };
         }
     }
-    let mut best = (f32::INFINITY, 0usize);
-    for l in 0..L {
-        let i = idx[l] as usize;
-        if val[l] < best.0 || (val[l] == best.0 && val[l] < f32::INFINITY && i < best.1) {
-            best = (val[l], i);
+    let m = lanes
+        .iter()
+        .chain(rest)
+        .fold(f32::INFINITY, |a, &b| if b < a { b } else { a });
+    for (i, c) in chunks.enumerate() {
+        if c.iter().fold(false, |hit, &x| hit | (x == m)) {
+            let j = c.iter().position(|&x| x == m).unwrap_or(0);
+            return (m, i * L + j);
         }
     }
     let offset = col.len() - rest.len();
-    for (j, &x) in rest.iter().enumerate() {
-        if x < best.0 {
-            best = (x, offset + j);
-        }
-    }
-    best
+    (
+        m,
+        rest.iter().position(|&x| x == m).map_or(0, |j| offset + j),
+    )
 }
 
 fn sq_norm(a: &[f64]) -> f64 {
