@@ -554,48 +554,68 @@ mod tests {
     use crate::engine::spec::{Pos, Source};
     use symflow_stages::stage::{Artifact, ArtifactKind, LoadedMesh, Port, StageError};
 
-    /// A source stage that panics on item `boom` and yields an empty mesh otherwise.
-    struct PanicOnBoom;
+    const MESH: &[Port] = &[Port::new("mesh", ArtifactKind::Mesh)];
 
-    impl DynStage for PanicOnBoom {
+    /// Test stages over meshes: `PanicOnBoom`, a source that panics on item `boom` and yields
+    /// an empty mesh otherwise; `PassMesh`, which passes its input mesh on.
+    enum MeshStage {
+        PanicOnBoom,
+        PassMesh,
+    }
+    use MeshStage::{PanicOnBoom, PassMesh};
+
+    impl DynStage for MeshStage {
         fn kind(&self) -> &'static str {
-            "test_panic"
+            match self {
+                PanicOnBoom => "test_panic",
+                PassMesh => "test_pass",
+            }
         }
         fn version(&self) -> u32 {
             1
         }
         fn inputs(&self) -> &'static [Port] {
-            &[]
+            match self {
+                PanicOnBoom => &[],
+                PassMesh => MESH,
+            }
         }
         fn outputs(&self) -> &'static [Port] {
-            const OUT: &[Port] = &[Port::new("mesh", ArtifactKind::Mesh)];
-            OUT
+            MESH
         }
         fn canonical_params(&self) -> &str {
             "()"
         }
         fn run(
             &self,
-            _inputs: &[&Artifact],
+            inputs: &[&Artifact],
             cx: &StageCtx<'_>,
         ) -> Result<Vec<Artifact>, StageError> {
-            assert!(cx.item != "boom", "boom");
-            Ok(vec![Artifact::Mesh(LoadedMesh {
-                mesh: Default::default(),
-                report: Default::default(),
-            })])
+            match self {
+                PanicOnBoom => {
+                    assert!(cx.item != "boom", "boom");
+                    Ok(vec![Artifact::Mesh(LoadedMesh {
+                        mesh: Default::default(),
+                        report: Default::default(),
+                    })])
+                }
+                PassMesh => Ok(vec![inputs[0].clone()]),
+            }
         }
     }
 
-    fn exec_opts(jobs: usize) -> ExecOptions {
-        ExecOptions {
+    /// Every item of `items` through `plan`, `jobs` at a time, without a store.
+    fn run_all(plan: &Plan, items: &[Item], jobs: usize, on_event: &mut dyn FnMut(Event)) {
+        let opts = ExecOptions {
             jobs,
             par: faer::Par::Seq,
             force: Default::default(),
             cancel: Arc::new(AtomicBool::new(false)),
             max_memory: None,
             estimates: Vec::new(),
-        }
+        };
+        let mut feed = super::super::feed::InOrder::all(items.len());
+        execute(plan, items, None, &opts, &mut feed, on_event);
     }
 
     fn node(
@@ -635,20 +655,12 @@ mod tests {
                 digest: String::new(),
             };
             let items = [item("boom"), item("fine")];
-            let opts = exec_opts(1);
             let mut done = Vec::new();
-            execute(
-                &plan,
-                &items,
-                None,
-                &opts,
-                &mut super::super::feed::InOrder::all(items.len()),
-                &mut |e| {
-                    if let Event::ItemDone { item, outcomes, .. } = e {
-                        done.push((item, outcomes[0].status.clone()));
-                    }
-                },
-            );
+            run_all(&plan, &items, 1, &mut |e| {
+                if let Event::ItemDone { item, outcomes, .. } = e {
+                    done.push((item, outcomes[0].status.clone()));
+                }
+            });
             done.sort_by_key(|d| d.0);
             assert_eq!(done.len(), 2, "{strategy:?}: {done:?}");
             assert_eq!(done[0].1, Status::Failed("failed to run node `src` (test_panic) on item `boom`: the stage panicked: boom".into()));
@@ -661,32 +673,6 @@ mod tests {
         }
     }
 
-    /// Passes its input mesh on (a consumer for the release test).
-    struct PassMesh;
-
-    impl DynStage for PassMesh {
-        fn kind(&self) -> &'static str {
-            "test_pass"
-        }
-        fn version(&self) -> u32 {
-            1
-        }
-        fn inputs(&self) -> &'static [Port] {
-            const IN: &[Port] = &[Port::new("mesh", ArtifactKind::Mesh)];
-            IN
-        }
-        fn outputs(&self) -> &'static [Port] {
-            const OUT: &[Port] = &[Port::new("mesh", ArtifactKind::Mesh)];
-            OUT
-        }
-        fn canonical_params(&self) -> &str {
-            "()"
-        }
-        fn run(&self, inputs: &[&Artifact], _: &StageCtx<'_>) -> Result<Vec<Artifact>, StageError> {
-            Ok(vec![inputs[0].clone()])
-        }
-    }
-
     #[test]
     fn intermediate_outputs_are_released_and_sinks_kept() {
         // src → a → b, and src → b's sibling c: src is released once a and c have started, a
@@ -696,55 +682,30 @@ mod tests {
                 name: "test".into(),
                 text: String::new(),
             },
-            nodes: vec![
-                node(
-                    "src",
-                    Box::new(PanicOnBoom),
-                    vec![],
-                    ErrorStrategy::Terminate,
-                ),
-                node(
-                    "a",
-                    Box::new(PassMesh),
-                    vec![(0, 0)],
-                    ErrorStrategy::Terminate,
-                ),
-                node(
-                    "b",
-                    Box::new(PassMesh),
-                    vec![(1, 0)],
-                    ErrorStrategy::Terminate,
-                ),
-                node(
-                    "c",
-                    Box::new(PassMesh),
-                    vec![(0, 0)],
-                    ErrorStrategy::Terminate,
-                ),
-            ],
+            nodes: [
+                ("src", PanicOnBoom, vec![]),
+                ("a", PassMesh, vec![(0, 0)]),
+                ("b", PassMesh, vec![(1, 0)]),
+                ("c", PassMesh, vec![(0, 0)]),
+            ]
+            .into_iter()
+            .map(|(id, stage, inputs)| node(id, Box::new(stage), inputs, ErrorStrategy::Terminate))
+            .collect(),
             digest: String::new(),
         };
         let items = [item("one"), item("two")];
-        let opts = exec_opts(2);
         let mut seen = 0;
-        execute(
-            &plan,
-            &items,
-            None,
-            &opts,
-            &mut super::super::feed::InOrder::all(items.len()),
-            &mut |e| {
-                if let Event::ItemDone {
-                    outcomes, outputs, ..
-                } = e
-                {
-                    seen += 1;
-                    assert!(outcomes.iter().all(|o| o.status == Status::Computed));
-                    let kept: Vec<bool> = outputs.iter().map(Option::is_some).collect();
-                    assert_eq!(kept, [false, false, true, true]);
-                }
-            },
-        );
+        run_all(&plan, &items, 2, &mut |e| {
+            if let Event::ItemDone {
+                outcomes, outputs, ..
+            } = e
+            {
+                seen += 1;
+                assert!(outcomes.iter().all(|o| o.status == Status::Computed));
+                let kept: Vec<bool> = outputs.iter().map(Option::is_some).collect();
+                assert_eq!(kept, [false, false, true, true]);
+            }
+        });
         assert_eq!(seen, 2);
     }
 }
