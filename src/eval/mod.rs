@@ -13,7 +13,7 @@ pub use plot::{line_plot, Line, PlotError, PlotSpec};
 pub use repeat::{best_overlaps, overlap, repeatability_curve};
 pub use run_dir::{
     clean_options, dataset_of, evaluate_item, read_symmetries, run_items, EvalError, ItemEval,
-    OrbitEval, SymScore, TruthSource,
+    OrbitEval, SymScore, SymSummary, TruthSource,
 };
 pub use score::{score_map, Score, ScoreError, ScoreOptions, Scorer};
 pub use summary::{summarize, DatasetSummary};

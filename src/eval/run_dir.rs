@@ -48,6 +48,17 @@ pub struct SymScore {
     pub score: Score,
 }
 
+/// One symmetry's score in brief.
+#[derive(Clone, Debug, Serialize)]
+pub struct SymSummary {
+    /// The symmetry's id in `symmetries.json`.
+    pub id: usize,
+    /// Mean error over every pair (unmapped ones count as in [`Score::mean`]).
+    pub mean: f64,
+    /// Fraction of pairs under 0.25.
+    pub under_025: f64,
+}
+
 /// Rotation-orbit results of one item.
 #[derive(Clone, Debug, Serialize)]
 pub struct OrbitEval {
@@ -87,6 +98,10 @@ pub struct ItemEval {
     /// The symmetry with the largest fraction of pairs under 0.25 (ties: the lowest mean
     /// over mapped pairs).
     pub best: Option<SymScore>,
+    /// Every symmetry's mean error and fraction of pairs under 0.25, in id order (empty
+    /// when the ground truth has no pairs): what a change to the choice of symmetry 0 would
+    /// give, without a rerun.
+    pub per_symmetry: Vec<SymSummary>,
     /// Rotation orbits, when the ground truth has any.
     pub orbits: Option<OrbitEval>,
 }
@@ -105,6 +120,7 @@ impl ItemEval {
             symmetries: 0,
             symmetry0: None,
             best: None,
+            per_symmetry: Vec::new(),
             orbits: None,
         }
     }
@@ -311,6 +327,11 @@ fn evaluate_into(
         let id = s["id"].as_u64().map_or(i, |v| v as usize);
         if !pairs.is_empty() {
             let score = scorer.score(&map);
+            out.per_symmetry.push(SymSummary {
+                id,
+                mean: score.mean,
+                under_025: score.fraction_under(0.25),
+            });
             let this = SymScore { id, kind, score };
             if i == 0 {
                 out.symmetry0 = Some(this.clone());
