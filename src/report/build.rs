@@ -345,7 +345,11 @@ pub fn write_report(
             let page = match loaded {
                 Ok(v) => {
                     row.vertices = v.doc["n_vertices"].as_u64();
-                    let g = v.symmetries.iter().filter(|s| s.kind() == "global").count();
+                    let g = v
+                        .symmetries
+                        .iter()
+                        .filter(|s| s.kind() != "partial")
+                        .count();
                     row.kinds = (g, v.symmetries.len() - g);
                     row.symmetry0 = v.symmetries.first().map(|s| {
                         (

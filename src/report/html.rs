@@ -96,7 +96,7 @@ pub fn symmetry_space_svg(points: &[SpacePoint]) -> String {
     for (item, id, kind, score, cluster) in points {
         let c = PALETTE[*cluster as usize % PALETTE.len()];
         let title = format!("<title>{} #{id} ({kind}) {score:.3}</title>", esc(item));
-        if kind == "global" {
+        if kind != "partial" {
             let _ = write!(svg, "<circle cx=\"{:.1}\" cy=\"50\" r=\"5\" fill=\"{c}\" fill-opacity=\"0.7\">{title}</circle>", x(*score));
         } else {
             let _ = write!(

@@ -6,15 +6,20 @@ mod fit;
 mod nn;
 mod orientation;
 mod partial;
+mod rotations;
 mod symmetries;
 mod zoomout;
 
 pub use extrinsic::{mirror_seeds, MirrorSeed};
 pub use fit::{apply_rows, fit_map, fit_rows, nearest_involution, nearest_orthogonal, RowFitter};
 pub use nn::{descend, descend_f32, gather_rows, nearest_rows};
-pub use orientation::{reversed_fraction, sample_triangles, vertex_normals};
+pub use orientation::{
+    reversed_area_fraction, reversed_fraction, reversed_fraction_of_images, sample_triangles,
+    vertex_normals,
+};
 pub(crate) use partial::probes;
 pub use partial::{distortion, partial_map, PartialMap, PartialOptions, PartialRegion};
+pub use rotations::{compose, rotation_order};
 pub use symmetries::{
     symmetry_maps, vertex_areas, FmapOptions, Origin, Symmetries, SymmetryKind, SymmetryMap,
 };

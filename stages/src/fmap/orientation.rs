@@ -66,12 +66,20 @@ pub fn reversed_fraction(
     tri: &[Option<[u32; 2]>],
     t_s: &[u32],
 ) -> f64 {
+    let images: Vec<u32> = t_s.iter().map(|&t| samples[t as usize]).collect();
+    reversed_fraction_of_images(mesh, normals, samples, tri, &images)
+}
+
+/// [`reversed_fraction`] of a map given by the *vertex* `images[i]` of each sample
+/// `samples[i]` (a dense map read on the samples), `(m,)` both.
+pub fn reversed_fraction_of_images(
+    mesh: &Mesh,
+    normals: &[[f64; 3]],
+    samples: &[u32],
+    tri: &[Option<[u32; 2]>],
+    images: &[u32],
+) -> f64 {
     let sign = |a: u32, b: u32, c: u32| {
-        let (a, b, c) = (
-            samples[a as usize],
-            samples[b as usize],
-            samples[c as usize],
-        );
         let x = mesh.positions[a as usize];
         let e = cross(
             sub(mesh.positions[b as usize], x),
@@ -82,12 +90,13 @@ pub fn reversed_fraction(
     let (mut reversed, mut counted) = (0usize, 0usize);
     for (i, t) in tri.iter().enumerate() {
         let Some([y, z]) = *t else { continue };
-        let (ti, ty, tz) = (t_s[i], t_s[y as usize], t_s[z as usize]);
+        let (y, z) = (y as usize, z as usize);
+        let (ti, ty, tz) = (images[i], images[y], images[z]);
         if ti == ty || ty == tz || ti == tz {
             continue;
         }
         counted += 1;
-        if sign(i as u32, y, z) * sign(ti, ty, tz) < 0.0 {
+        if sign(samples[i], samples[y], samples[z]) * sign(ti, ty, tz) < 0.0 {
             reversed += 1;
         }
     }
@@ -95,6 +104,36 @@ pub fn reversed_fraction(
         0.5
     } else {
         reversed as f64 / counted as f64
+    }
+}
+
+/// Area fraction of the faces (among those whose three images are distinct and defined)
+/// whose orientation the dense `map` (`(n_verts,)`, −1 undefined) reverses; 0.5 when there
+/// are none. The face-level reading of [`reversed_fraction`]: it needs no sample triangles,
+/// which on thin parts (an octopus' arms) can span two parts.
+pub fn reversed_area_fraction(mesh: &Mesh, normals: &[[f64; 3]], map: &[i32]) -> f64 {
+    let sign = |a: usize, b: usize, c: usize| {
+        let x = mesh.positions[a];
+        let e = cross(sub(mesh.positions[b], x), sub(mesh.positions[c], x));
+        dot(normals[a], e).signum()
+    };
+    let (mut reversed, mut counted) = (0.0, 0.0);
+    for (f, &[a, b, c]) in mesh.faces.iter().enumerate() {
+        let (ta, tb, tc) = (map[a as usize], map[b as usize], map[c as usize]);
+        if ta < 0 || tb < 0 || tc < 0 || ta == tb || tb == tc || ta == tc {
+            continue;
+        }
+        let area = mesh.face_area(f);
+        counted += area;
+        let here = sign(a as usize, b as usize, c as usize);
+        if here * sign(ta as usize, tb as usize, tc as usize) < 0.0 {
+            reversed += area;
+        }
+    }
+    if counted > 0.0 {
+        reversed / counted
+    } else {
+        0.5
     }
 }
 

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use super::extrinsic::{mirror_seeds, MirrorSeed};
 use super::fit::fit_map;
 use super::partial::{distortion, partial_map, probes, PartialOptions, PartialRegion};
+use super::rotations;
 use super::zoomout::{global_map, DenseMap, ZoomOutOptions};
 use crate::bdm::Embedding;
 use crate::eigs::Spectrum;
@@ -28,6 +29,8 @@ pub enum Origin {
     Vote,
     /// A mirror plane of the shape in space (`FmapOptions::extrinsic_seeds`).
     Extrinsic,
+    /// A power of a rotation found otherwise (`rotations.rs`).
+    Composition,
 }
 
 /// Parameters of `fmap`.
@@ -99,6 +102,11 @@ pub struct SymmetryMap {
     pub map: Vec<i32>,
     /// How the map was made.
     pub notes: Vec<String>,
+    /// Fraction of probe triangles whose orientation the map reverses (`orientation.rs`):
+    /// about 1 for a reflection, about 0 for a rotation.
+    pub reversed: f64,
+    /// A global map that keeps the orientation: its order as a rotation (`rotations.rs`).
+    pub order: Option<u32>,
 }
 
 impl SymmetryMap {
@@ -113,6 +121,8 @@ impl SymmetryMap {
             k: d.k,
             map: d.map.into_iter().map(|t| t as i32).collect(),
             notes: d.notes,
+            reversed: 0.5,
+            order: None,
         }
     }
 }
@@ -207,6 +217,8 @@ pub fn symmetry_maps(
                             p.probe_distortion
                         ),
                     }],
+                    reversed: 0.5,
+                    order: None,
                 }
             };
             tracing::debug!(
@@ -223,12 +235,14 @@ pub fn symmetry_maps(
     if opts.extrinsic_seeds > 0 {
         add_extrinsic(mesh, spec, emb, &mass, &votes.samples, &mut maps, opts);
     }
+    rotations::close_group(mesh, emb, &mut maps);
+    rotations::classify(mesh, emb, &mut maps);
     Symmetries { n_verts: n, maps }
 }
 
 /// A seeded map *repeats* a global map already found when this fraction of probe vertices
 /// or more have images within [`NEAR`] × the diameter of that map's (biharmonic distance).
-const SAME_MAP: f64 = 0.8;
+pub(super) const SAME_MAP: f64 = 0.8;
 /// See [`SAME_MAP`].
 const NEAR: f64 = 0.05;
 /// A seeded map is dropped when its distortion is above this multiple of the best voted
@@ -242,12 +256,12 @@ const MAX_SEED_DISTORTION: f64 = 2.0;
 /// can fall into the identity on the torso, fixing 25–37 % of it, where the reflection
 /// fixes 2–5 % (the thin band along its plane). `characterize` orders global maps that fix
 /// more than 20 % of the area last for the same reason.
-const SEED_MAX_FIXED: f64 = 0.2;
+pub(super) const SEED_MAX_FIXED: f64 = 0.2;
 /// See [`SEED_MAX_FIXED`].
 const FIXED_RADIUS: f64 = 0.01;
 
 /// 200 evenly spaced vertices among those where every map of `maps` is defined.
-fn defined_probes(maps: &[&[i32]]) -> Vec<u32> {
+pub(super) fn defined_probes(maps: &[&[i32]]) -> Vec<u32> {
     let n = maps.first().map_or(0, |m| m.len());
     let all: Vec<u32> = (0..n as u32)
         .filter(|&v| maps.iter().all(|m| m[v as usize] >= 0))
@@ -257,7 +271,7 @@ fn defined_probes(maps: &[&[i32]]) -> Vec<u32> {
 
 /// Fraction of 200 probe vertices that `map` sends within [`FIXED_RADIUS`] × diameter of
 /// themselves.
-fn near_fixed_fraction(emb: &Embedding, map: &[i32]) -> f64 {
+pub(super) fn near_fixed_fraction(emb: &Embedding, map: &[i32]) -> f64 {
     let pr = defined_probes(&[map]);
     let fixed = pr
         .iter()
@@ -268,7 +282,7 @@ fn near_fixed_fraction(emb: &Embedding, map: &[i32]) -> f64 {
 
 /// Fraction of 200 probe vertices whose images under `a` and `b` are within
 /// [`NEAR`] × diameter of each other.
-fn agreement(emb: &Embedding, a: &[i32], b: &[i32]) -> f64 {
+pub(super) fn agreement(emb: &Embedding, a: &[i32], b: &[i32]) -> f64 {
     let pr = defined_probes(&[a, b]);
     let near = pr
         .iter()
