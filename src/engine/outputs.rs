@@ -27,8 +27,21 @@ pub fn symmetries_json(mesh: &str, source: &str, report: &SymmetryReport) -> ser
         .map(|s| {
             serde_json::json!({
                 "id": s.id,
-                "kind": match s.kind { SymmetryKind::Global => "global", SymmetryKind::Partial => "partial" },
-                "origin": match s.origin { Origin::Vote => "vote", Origin::Extrinsic => "extrinsic" },
+                "kind": match (s.kind, s.order) {
+                    (SymmetryKind::Global, Some(_)) => "rotation",
+                    (SymmetryKind::Global, None) => "global",
+                    (SymmetryKind::Partial, _) => "partial",
+                },
+                "order": s.order,
+                "origin": match s.origin {
+                    Origin::Vote => "vote",
+                    Origin::Extrinsic => "extrinsic",
+                    Origin::Composition => "composition",
+                },
+                "reversed": s.reversed,
+                "involution_error": s.involution_error,
+                "closure_error": s.closure_error,
+                "confidence": s.confidence,
                 "support": s.support,
                 "coverage": s.coverage,
                 "distortion": s.distortion,
@@ -147,7 +160,29 @@ pub fn write_artifact(
                 serde_json::json!({"n_verts": s.n_verts, "symmetries": s.maps.iter().map(|m| serde_json::json!({"kind": format!("{:?}", m.kind), "support": m.support, "k": m.k, "pairs": m.pairs, "notes": m.notes})).collect::<Vec<_>>()}),
             )?,
         ),
-        Artifact::Report(r) => write_report(dir, item, source, r),
+        Artifact::Report(r) => {
+            warn_if_unsure(item, r);
+            write_report(dir, item, source, r)
+        }
+    }
+}
+
+/// A warning on stderr when symmetry 0's confidence is below
+/// [`symflow_stages::characterize::LOW_CONFIDENCE`].
+fn warn_if_unsure(item: &str, r: &SymmetryReport) {
+    use symflow_stages::characterize::LOW_CONFIDENCE;
+    if let Some(s) = r
+        .symmetries
+        .first()
+        .filter(|s| s.confidence < LOW_CONFIDENCE)
+    {
+        tracing::warn!(
+            "{item}: symmetry 0 has a low confidence {:.2} (< {LOW_CONFIDENCE}: distortion \
+             {:.4}, closure error {:.4}); check it, or compare the other symmetries",
+            s.confidence,
+            s.distortion,
+            s.closure_error
+        );
     }
 }
 

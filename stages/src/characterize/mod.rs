@@ -2,10 +2,14 @@
 //! the 1-D symmetry space it defines, a clustering of it, and each symmetry's distortion and
 //! coverage.
 
+mod choice;
 mod cluster;
+mod confidence;
 mod offdiag;
 mod report;
 
+pub use choice::{deciding_branch, order_symmetries};
 pub use cluster::cluster_1d;
+pub use confidence::{confidence, set_confidence, LOW as LOW_CONFIDENCE};
 pub use offdiag::{offdiag_score, offdiag_weights};
 pub use report::{characterize, CharacterizeOptions, CharacterizedSymmetry, SymmetryReport};

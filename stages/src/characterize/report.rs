@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{cluster_1d, offdiag_score};
+use super::{cluster_1d, offdiag_score, order_symmetries, set_confidence};
 use crate::bdm::Embedding;
 use crate::fmap::{distortion, probes, vertex_areas, Origin, Symmetries, SymmetryKind};
 use crate::mesh::Mesh;
@@ -55,8 +55,22 @@ pub struct CharacterizedSymmetry {
     pub distortion: f64,
     /// Area fraction of the shape whose image is within `fixed_radius` of itself.
     pub fixed: f64,
+    /// Fraction of probe triangles whose orientation the map reverses: about 1 for a
+    /// reflection, about 0 for a rotation (`fmap::reversed_fraction_of_images`).
+    pub reversed: f64,
+    /// A global map that keeps the orientation: its order as a rotation.
+    pub order: Option<u32>,
+    /// Involution error `‖T∘T − id‖`: mean biharmonic distance from a probe vertex (where
+    /// `T∘T` is defined) to its image under `T∘T`, over the diameter. About 0 for a
+    /// reflection, large for a rotation of order above 2.
+    pub involution_error: f64,
+    /// `‖Tⁿ − id‖` with `n` the order (2 for a reflection or a partial map: the involution
+    /// error), measured as `involution_error`.
+    pub closure_error: f64,
     /// Off-diagonality `⟨W, |C|⟩ / Σ|C|`, the point in the symmetry space.
     pub offdiag_score: f64,
+    /// How far the map can be trusted without ground truth, in [0, 1] (`confidence.rs`).
+    pub confidence: f64,
     /// Cluster in the symmetry space.
     pub cluster: usize,
     /// Voted vertex pairs.
@@ -83,8 +97,32 @@ pub struct SymmetryReport {
     pub kept_vertices: Vec<u32>,
     /// Biharmonic diameter used to normalize distortion.
     pub diameter: f64,
-    /// Symmetries: globals first, then partials, each by decreasing support.
+    /// Symmetries in the order of `choice.rs` (symmetry 0 first).
     pub symmetries: Vec<CharacterizedSymmetry>,
+}
+
+/// `‖Tⁿ − id‖`: mean biharmonic distance from each probe where `Tⁿ` is defined to
+/// `Tⁿ(v)`, over the diameter; 0 when there is none.
+fn return_error(emb: &Embedding, probes: &[u32], map: &[i32], n: u32) -> f64 {
+    let (mut sum, mut count) = (0.0, 0usize);
+    for &v in probes {
+        let mut t = v as i32;
+        for _ in 0..n {
+            if t < 0 {
+                break;
+            }
+            t = map[t as usize];
+        }
+        if t >= 0 {
+            sum += emb.dist(v as usize, t as usize);
+            count += 1;
+        }
+    }
+    if count == 0 || emb.diameter <= 0.0 {
+        0.0
+    } else {
+        sum / count as f64 / emb.diameter
+    }
 }
 
 /// Characterizes every symmetry of `syms`.
@@ -119,7 +157,12 @@ pub fn characterize(
                     })
                     .map(|&v| area[v as usize])
                     .sum(),
+                reversed: s.reversed,
+                order: s.order,
+                involution_error: return_error(emb, &probes, &s.map, 2),
+                closure_error: return_error(emb, &probes, &s.map, s.order.unwrap_or(2)),
                 offdiag_score: offdiag_score(&s.fmap, s.k),
+                confidence: 0.0,
                 cluster: 0,
                 pairs: s.pairs.clone(),
                 k: s.k,
@@ -129,23 +172,9 @@ pub fn characterize(
             }
         })
         .collect();
-    // Globals first: those fixing at most `max_fixed` of the area before the others, voted
-    // ones before those seeded by a mirror plane, each set by distortion (the most isometric
-    // voted reflection is id 0); partials by support.
-    out.sort_by(|a, b| {
-        let (ga, gb) = (
-            a.kind == SymmetryKind::Global,
-            b.kind == SymmetryKind::Global,
-        );
-        gb.cmp(&ga).then(if ga && gb {
-            let (fa, fb) = (a.fixed > opts.max_fixed, b.fixed > opts.max_fixed);
-            fa.cmp(&fb)
-                .then(a.origin.cmp(&b.origin))
-                .then(a.distortion.total_cmp(&b.distortion))
-        } else {
-            b.support.cmp(&a.support)
-        })
-    });
+    // Symmetry 0 and the order after it: `choice.rs`.
+    order_symmetries(&mut out, opts);
+    set_confidence(&mut out);
     let scores: Vec<f64> = out.iter().map(|s| s.offdiag_score).collect();
     let clusters = cluster_1d(&scores, opts.cluster_gap);
     for (i, s) in out.iter_mut().enumerate() {
