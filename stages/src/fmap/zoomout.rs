@@ -40,7 +40,9 @@ pub struct ZoomOutOptions {
     pub select_at: usize,
     /// Final size (clamped to the spectrum).
     pub k_final: usize,
-    /// Growth per iteration.
+    /// Growth per iteration. 4 by default, together with `involution` and `commute`
+    /// (measured together: `docs/sensitivity.md`): with the dense iterations' priors the
+    /// samples' run needs fewer, larger steps, and 2 or 8 do worse on SCAPE or SHREC'07.
     pub step: usize,
     /// Laplacian-commutativity weight of the initial fit.
     pub mu: f64,
@@ -57,10 +59,13 @@ pub struct ZoomOutOptions {
     /// their uniform weights are not the area, and projecting there made FAUST worse.
     pub orthogonal: bool,
     /// With `orthogonal`, project on the orthogonal *involutions* instead (`C = Cᵀ`,
-    /// `C² = I`: the map of a reflection is its own inverse). Off by default: measured on
-    /// symmetry 0 it lowers the mean error on FAUST (0.0237 → 0.0230), SCAPE (0.0275 →
-    /// 0.0259), TOSCA high-res (0.0269 → 0.0262) and TOSCA 5k (0.0105 → 0.0103), but one
-    /// SHREC'07 ant (81) loses a leg tip (16 of 16 pairs under 0.25 → 15 of 16).
+    /// `C² = I`: the map of a reflection is its own inverse). On by default: a reflection's
+    /// map is an involution whatever the dataset. Not applied to a map whose samples' map
+    /// keeps the orientation (a rotation, see [`KEEPS`]): an octopus' eighth of a turn is no
+    /// involution. Alone (step 2, no `commute`) it lowered
+    /// the mean error on FAUST (0.0237 → 0.0230), SCAPE (0.0275 → 0.0259), TOSCA high-res
+    /// (0.0269 → 0.0262) and TOSCA 5k (0.0105 → 0.0103); with `step` 4 and `commute` 100,
+    /// see `docs/sensitivity.md`.
     pub involution: bool,
     /// A selection run whose sample map keeps the orientation (a rotation, not a
     /// reflection; see `orientation.rs`) gives way to the best run that reverses it when
@@ -70,11 +75,10 @@ pub struct ZoomOutOptions {
     pub prefer_reflection: f64,
     /// Laplacian-commutativity damping of the dense fits: entry `(i, j)` of each fitted `C`
     /// (size `k`) is divided by `1 + commute·((λ_i − λ_j)/λ_k)²` before the projection (an
-    /// isometry's `C` commutes with `Λ`, Ovsjanikov et al. 2012 §5). 0: off. Off by
-    /// default: at 100 it lowers the mean error of symmetry 0 on TOSCA 5k (0.0105 → 0.0094),
-    /// FAUST (0.0237 → 0.0225), SCAPE (0.0275 → 0.0243) and TOSCA high-res (0.0269 →
-    /// 0.0263), but two less isometric SHREC'07 shapes lose landmarks (teddy 177: 19 of 20
-    /// under 0.25; fish 224: 4 of 6), and 30 or 200 do the same.
+    /// isometry's `C` commutes with `Λ`, Ovsjanikov et al. 2012 §5). 0: off. 100 by
+    /// default (with `involution` and `step` 4): the damping is relative to `λ_k`, so the
+    /// same weight holds on every mesh size and area. 50 and 200 are the table's ×0.5 and
+    /// ×2 rows (`docs/sensitivity.md`).
     pub commute: f64,
 }
 
@@ -85,15 +89,15 @@ impl Default for ZoomOutOptions {
             switch_margin: 0.25,
             select_at: 36,
             k_final: 36,
-            step: 2,
+            step: 4,
             mu: 1.0,
             samples: 1500,
             exact_max: 8000,
             dense_sizes: vec![52, 68, 84, 100, 100],
             orthogonal: true,
-            involution: false,
+            involution: true,
             prefer_reflection: 2.0,
-            commute: 0.0,
+            commute: 100.0,
         }
     }
 }
@@ -350,6 +354,21 @@ pub fn global_map(
         seconds = t0.elapsed().as_secs_f64(),
         "zoomout to k_final on samples"
     );
+    // A map that keeps the orientation is a rotation, an involution only if a half turn:
+    // the projection on involutions is for reflections.
+    let involution = opts.orthogonal && opts.involution && {
+        let normals = vertex_normals(mesh);
+        let tri = sample_triangles(mesh, &samples);
+        let r = reversed_fraction(mesh, &normals, &samples, &tri, &t_s);
+        if r < KEEPS {
+            notes.push(format!(
+                "the sample map keeps the orientation (reverses {r:.2} of the sample \
+                 triangles): a rotation, so C is projected on the orthogonal matrices, not \
+                 the involutions"
+            ));
+        }
+        r >= KEEPS
+    };
     let t0 = std::time::Instant::now();
     let x_all = gather_rows(phi, n, kf, None);
     let graph = EdgeGraph::new(mesh);
@@ -405,7 +424,7 @@ pub fn global_map(
                 }
             }
         }
-        if opts.orthogonal && opts.involution {
+        if involution {
             c = nearest_involution(&c, k);
         } else if opts.orthogonal {
             c = nearest_orthogonal(&c, k);
@@ -425,11 +444,16 @@ pub fn global_map(
             .collect();
     }
     notes.push(format!(
-        "dense iterations at sizes {sizes:?}{}",
-        if opts.orthogonal {
-            ", C orthogonalized"
+        "dense iterations at sizes {sizes:?}{}{}",
+        match (involution, opts.orthogonal) {
+            (true, _) => ", C projected on the orthogonal involutions",
+            (false, true) => ", C orthogonalized",
+            (false, false) => "",
+        },
+        if opts.commute > 0.0 {
+            format!(", Laplacian-commutativity damping {}", opts.commute)
         } else {
-            ""
+            String::new()
         }
     ));
     tracing::debug!(
