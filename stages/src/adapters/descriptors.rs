@@ -14,6 +14,7 @@ stage!(
 fn check_wks(opts: &mut WksOptions) -> Result<(), ParamsError> {
     ensure("n_energies", opts.n_energies >= 1, "must be at least 1")?;
     above("variance", opts.variance, 0.0)?;
+    check_k(opts.k)?;
     tolerance("zero_tol", opts.zero_tol)
 }
 
@@ -26,7 +27,15 @@ stage!(
 
 fn check_hks(opts: &mut HksOptions) -> Result<(), ParamsError> {
     ensure("n_times", opts.n_times >= 1, "must be at least 1")?;
+    check_k(opts.k)?;
     tolerance("zero_tol", opts.zero_tol)
+}
+
+/// A descriptor needs two distinct non-zero eigenvalues at least: `k ≥ 3` (the constant mode
+/// counts).
+fn check_k(k: Option<usize>) -> Result<(), ParamsError> {
+    let ok = !matches!(k, Some(k) if k < 3);
+    ensure("k", ok, "must be at least 3 (or absent: all)")
 }
 
 fn compute_wks(o: &WksOptions, s: &Spectrum, _: &StageCtx<'_>) -> Result<Descriptor, StageError> {

@@ -54,15 +54,17 @@ fn characterize_refuses_every_bad_value_and_accepts_its_defaults() {
 
 #[test]
 fn wks_and_hks_refuses_every_bad_value_and_accepts_its_defaults() {
-    let wks: [Spoil<WksOptions>; 4] = [
+    let wks: [Spoil<WksOptions>; 5] = [
         ("n_energies", |o| o.n_energies = 0),
+        ("k", |o| o.k = Some(2)),
         ("variance", |o| o.variance = f64::INFINITY),
         ("zero_tol", |o| o.zero_tol = f64::NAN),
         ("zero_tol", |o| o.zero_tol = -1e-9),
     ];
     assert_each_spoil_is_refused::<WksStage>(&wks);
-    let hks: [Spoil<HksOptions>; 2] = [
+    let hks: [Spoil<HksOptions>; 3] = [
         ("n_times", |o| o.n_times = 0),
+        ("k", |o| o.k = Some(0)),
         ("zero_tol", |o| o.zero_tol = 1.0),
     ];
     assert_each_spoil_is_refused::<HksStage>(&hks);

@@ -16,6 +16,10 @@ pub struct HksOptions {
     pub n_times: usize,
     /// Relative threshold below which an eigenvalue is a zero mode (skipped).
     pub zero_tol: f64,
+    /// Eigenpairs to use (the first `k` of the spectrum, zero modes included); `None`: all.
+    /// A spectrum computed larger for the functional maps can keep the descriptor, and so
+    /// the vote, on fewer.
+    pub k: Option<usize>,
 }
 
 impl Default for HksOptions {
@@ -23,6 +27,7 @@ impl Default for HksOptions {
         Self {
             n_times: 100,
             zero_tol: 1e-8,
+            k: None,
         }
     }
 }
@@ -35,7 +40,7 @@ pub fn hks(spec: &Spectrum, opts: &HksOptions) -> Result<Descriptor, DescriptorE
     if opts.n_times == 0 {
         return Err(DescriptorError::Invalid("hks needs n_times ≥ 1".into()));
     }
-    let modes = spec.nonzero_modes(spec.k, opts.zero_tol);
+    let modes = spec.nonzero_modes(opts.k.unwrap_or(spec.k).min(spec.k), opts.zero_tol);
     if modes.len() < 2 {
         return Err(DescriptorError::TooFewModes {
             kind: "hks",

@@ -20,6 +20,10 @@ pub struct WksOptions {
     pub variance: f64,
     /// Relative threshold below which an eigenvalue is a zero mode (skipped).
     pub zero_tol: f64,
+    /// Eigenpairs to use (the first `k` of the spectrum, zero modes included); `None`: all.
+    /// A spectrum computed larger for the functional maps can keep the descriptor, and so
+    /// the vote, on fewer.
+    pub k: Option<usize>,
 }
 
 impl Default for WksOptions {
@@ -28,6 +32,7 @@ impl Default for WksOptions {
             n_energies: 100,
             variance: 7.0,
             zero_tol: 1e-8,
+            k: None,
         }
     }
 }
@@ -42,7 +47,7 @@ pub fn wks(spec: &Spectrum, opts: &WksOptions) -> Result<Descriptor, DescriptorE
             "wks needs n_energies ≥ 1 and variance > 0".into(),
         ));
     }
-    let modes = spec.nonzero_modes(spec.k, opts.zero_tol);
+    let modes = spec.nonzero_modes(opts.k.unwrap_or(spec.k).min(spec.k), opts.zero_tol);
     let logs: Vec<f64> = modes.iter().map(|&i| spec.evals[i].ln()).collect();
     let (lo, hi) = (logs[0..].first(), logs.last());
     let (Some(&lo), Some(&hi)) = (lo, hi) else {
