@@ -17,11 +17,11 @@ use crate::sample::{farthest_point_sampling, SampleOptions, Samples};
 use crate::vote::{vote, VoteOptions, Votes};
 
 /// Every stage's parameters; the defaults are those of `pipelines/symmetry.ron`.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct DetectOptions {
     /// `laplacian`.
     pub laplacian: LaplacianOptions,
-    /// `eigs` (k = 100).
+    /// `eigs` (k = 200: the functional maps' final size; `bdm` and `wks` use the first 100).
     pub eigs: EigsOptions,
     /// `bdm`.
     pub bdm: BdmOptions,
@@ -36,6 +36,41 @@ pub struct DetectOptions {
     /// `characterize`.
     pub characterize: CharacterizeOptions,
 }
+
+impl Default for DetectOptions {
+    /// As `pipelines/symmetry.ron`: 200 eigenpairs, of which the embedding and the WKS (and
+    /// so the sampling and the vote) use the first [`DESCRIPTOR_K`].
+    fn default() -> Self {
+        Self {
+            laplacian: LaplacianOptions::default(),
+            eigs: EigsOptions {
+                k: SPECTRUM_K,
+                ..EigsOptions::default()
+            },
+            bdm: BdmOptions {
+                k: Some(DESCRIPTOR_K),
+                ..BdmOptions::default()
+            },
+            wks: WksOptions {
+                k: Some(DESCRIPTOR_K),
+                ..WksOptions::default()
+            },
+            sample: SampleOptions::default(),
+            vote: VoteOptions::default(),
+            fmap: FmapOptions::default(),
+            characterize: CharacterizeOptions::default(),
+        }
+    }
+}
+
+/// Eigenpairs of the default pipeline: ZoomOut's dense iterations grow the functional map to
+/// this size (`ZoomOutOptions::dense_sizes`). 100 and 200 are the sensitivity table's rows
+/// (`docs/sensitivity.md`): 200 lowers every dataset's mean error, at 0.40 s instead of 0.28 s
+/// on a 5k mesh and 4.3 s instead of 3.0 s on TOSCA michael0 (52k vertices).
+pub const SPECTRUM_K: usize = 200;
+/// Eigenpairs of the biharmonic embedding and the WKS in the default pipeline: the vote's
+/// inputs, as measured and tuned before the spectrum grew to [`SPECTRUM_K`].
+pub const DESCRIPTOR_K: usize = 100;
 
 /// What the chain computed for one mesh.
 pub struct Detection {

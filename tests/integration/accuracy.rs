@@ -150,19 +150,19 @@ fn faust_5k_mean_error_per_target_and_no_failed_shape() {
         folder: "faust_5k/meshes",
         meshes: 14,
         target: 0.020,
-        reached: Some(0.0224),
+        reached: Some(0.0220),
         failing: &[],
     }
     .check();
 }
 
 #[test]
-fn tosca_5k_mean_error_per_target_and_no_failed_shape() {
+fn tosca_5k_mean_error_under_0_008_and_no_failed_shape() {
     Target {
         folder: "tosca_5k/meshes",
         meshes: 13,
         target: 0.008,
-        reached: Some(0.0094),
+        reached: None,
         failing: &[],
     }
     .check();
@@ -186,7 +186,7 @@ fn tosca_hires_mean_error_per_target_and_no_failed_shape() {
         folder: "tosca_hires/meshes",
         meshes: 14,
         target: 0.020,
-        reached: Some(0.0265),
+        reached: Some(0.0248),
         failing: &[],
     }
     .check();
@@ -194,7 +194,7 @@ fn tosca_hires_mean_error_per_target_and_no_failed_shape() {
 
 #[test]
 fn tosca_noniso_5k_mean_error_under_0_020_and_only_8_man_02_fails() {
-    // 8_man_02: 98.7 % of pairs under 0.25 (the target is none failed).
+    // 8_man_02: 98.6 % of pairs under 0.25 (the target is none failed).
     Target {
         folder: "tosca_noniso_5k/meshes",
         meshes: 6,
@@ -208,12 +208,12 @@ fn tosca_noniso_5k_mean_error_under_0_020_and_only_8_man_02_fails() {
 #[test]
 fn shrec07_reflection_classes_per_target_and_only_the_two_teddies_fail() {
     // Octopus (7) and table (8) have rotation orbits only: no reflection pairs to score.
-    // Teddies 162 and 177 fail (70 % and 90 % under 0.25), both with a low confidence.
+    // Teddies 162 and 177 fail (65 % and 90 % under 0.25), both with a low confidence.
     Target {
         folder: "shrec07_watertight/meshes",
         meshes: 21,
         target: 0.025,
-        reached: Some(0.0292),
+        reached: Some(0.0282),
         failing: &["162", "177"],
     }
     .check();
@@ -397,4 +397,55 @@ fn shrec07_rotation_orbits_and_rotations_reported_with_their_order() {
     }
     // Table 143's three voted maps are half turns.
     assert!(rotations >= 3, "{rotations} rotations reported");
+}
+
+/// The reported figures are not flattered by the heat method: on one shape of each kind,
+/// symmetry 0's mean error by heat-method geodesics is compared with the same error along
+/// mesh edges (Dijkstra), which is never shorter than the true geodesic (an edge path is a
+/// path on the surface) and on these meshes at most ~10 % longer.
+#[test]
+fn heat_method_errors_agree_with_edge_path_errors() {
+    use symflow::stages::geodesic::{dijkstra, EdgeGraph};
+    let Some(data) = data_dir("scorer check") else {
+        return;
+    };
+    for f in [
+        "faust_5k/meshes/tr_reg_000.off",
+        "tosca_5k/meshes/michael0.off",
+        "scape/meshes/mesh000.off",
+        "shrec07_watertight/meshes/1.off",
+    ] {
+        let path = data.join(f);
+        let gt = ground_truth_beside(&path).unwrap().unwrap();
+        let raw = read_mesh(&path, &ReadOptions::default()).unwrap();
+        let (mesh, _) = clean(&raw, f, &CleanOptions::default()).unwrap();
+        let map = &detect(&mesh).report.symmetries[0].map;
+        // 200 pairs, evenly spaced, as the scorer would pick them with `max_pairs: 200`.
+        let opts = ScoreOptions {
+            max_pairs: 200,
+            ..ScoreOptions::default()
+        };
+        let heat = score_map(&mesh, map, &gt.pairs, &opts, faer::Par::rayon(2)).unwrap();
+        let m = gt.pairs.len().min(200);
+        let chosen: Vec<(u32, u32)> = (0..m).map(|i| gt.pairs[i * gt.pairs.len() / m]).collect();
+        let graph = EdgeGraph::new(&mesh);
+        let scale = mesh.area().sqrt();
+        let edge: f64 = chosen
+            .iter()
+            .map(|&(a, b)| dijkstra(&graph, &[b])[map[a as usize] as usize] / scale)
+            .sum::<f64>()
+            / m as f64;
+        let ratio = heat.mean / edge;
+        eprintln!(
+            "{f}: mean error {:.4} by heat, {edge:.4} along edges (ratio {ratio:.3})",
+            heat.mean
+        );
+        assert_eq!(heat.pairs, m);
+        // Heat below the edge figure by more than 25 %, or above it, would mean the
+        // scorer flatters or penalizes the maps.
+        assert!(
+            (0.75..=1.02).contains(&ratio),
+            "{f}: heat/edge ratio {ratio:.3}"
+        );
+    }
 }

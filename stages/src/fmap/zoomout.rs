@@ -93,7 +93,7 @@ impl Default for ZoomOutOptions {
             mu: 1.0,
             samples: 1500,
             exact_max: 8000,
-            dense_sizes: vec![52, 68, 84, 100, 100],
+            dense_sizes: vec![52, 68, 84, 100, 125, 150, 175, 200, 200],
             orthogonal: true,
             involution: true,
             prefer_reflection: 2.0,
@@ -109,6 +109,22 @@ impl Default for ZoomOutOptions {
 const KEEPS: f64 = 0.3;
 /// See [`KEEPS`].
 const REVERSES: f64 = 0.7;
+
+/// `sizes`, each clamped to `lo..=hi`, without the repeats the clamping makes: a run of
+/// equal sizes is kept as one, or two when the list itself ended on a repeated size (one
+/// more iteration at the final size). A spectrum of 50 eigenpairs then runs two iterations
+/// at 50, not one per listed size.
+fn clamped_sizes(sizes: &[usize], lo: usize, hi: usize) -> Vec<usize> {
+    let mut out: Vec<usize> = sizes.iter().map(|&k| k.clamp(lo, hi.max(lo))).collect();
+    let repeat_last = sizes.len() >= 2 && sizes[sizes.len() - 1] == sizes[sizes.len() - 2];
+    out.dedup();
+    if repeat_last {
+        if let Some(&last) = out.last() {
+            out.push(last);
+        }
+    }
+    out
+}
 
 /// A dense self-map with its functional map.
 pub struct DenseMap {
@@ -403,11 +419,7 @@ pub fn global_map(
     // and of its neighbours. `C` is fitted once at the largest size; a smaller size takes its
     // leading block, which is the smaller fit itself (`ΦᵀMΦ = I`: the normal equations are
     // diagonal when the weights are the lumped mass the eigenvectors are orthonormal in).
-    let sizes: Vec<usize> = opts
-        .dense_sizes
-        .iter()
-        .map(|&k| k.clamp(kf, spec.k))
-        .collect();
+    let sizes = clamped_sizes(&opts.dense_sizes, kf, spec.k);
     let kr = sizes.iter().copied().max().unwrap_or(kf);
     let x_r = gather_rows(phi, n, kr, None);
     let fitter = RowFitter::new(&x_r, mass, kr);
@@ -540,6 +552,16 @@ mod tests {
             out.push(far.1 as u32);
         }
         out
+    }
+
+    #[test]
+    fn clamped_sizes_drop_the_repeats_clamping_makes() {
+        let d = [52, 68, 84, 100, 125, 150, 175, 200, 200];
+        assert_eq!(clamped_sizes(&d, 36, 200), d);
+        assert_eq!(clamped_sizes(&d, 36, 100), [52, 68, 84, 100, 100]);
+        assert_eq!(clamped_sizes(&d, 36, 50), [50, 50]);
+        assert_eq!(clamped_sizes(&[40, 60], 36, 50), [40, 50]);
+        assert_eq!(clamped_sizes(&[], 36, 50), Vec::<usize>::new());
     }
 
     #[test]
