@@ -49,7 +49,7 @@ pub struct PipelineArgs {
     #[arg(long)]
     pub jobs: Option<usize>,
     /// Memory budget for the items in flight (e.g. 8G): items wait while their estimated
-    /// peaks (about 8 KiB per vertex plus 56 MiB for the default pipeline) would exceed it.
+    /// peaks (about 11 KiB per vertex plus 76 MiB for the default pipeline) would exceed it.
     #[arg(long, value_parser = super::cache::parse_size, value_name = "SIZE")]
     pub max_memory: Option<u64>,
     /// A run profile (RON), see configs/.

@@ -1,11 +1,12 @@
 //! Memory admission: an estimate of an item's peak memory from its mesh size, so that
 //! `--max-memory` can hold items back instead of running the machine out of memory.
 //!
-//! The model is the default pipeline's (k = 100) peak resident memory, `BASE_BYTES +
-//! n_verts · BYTES_PER_VERTEX`, fitted (minimax of the ratio) to the peaks `trace.tsv`
-//! records for 8 meshes of 5 k to 53 k vertices (built-in creatures, spheres, a torus, a
-//! capsule, FAUST tr_reg_000, TOSCA michael0) at `--threads 1` and `2`: the estimate is
-//! within 0.80–1.26 of every measured peak. Per vertex it is dominated by the eigensolver's
+//! The model is the default pipeline's (200 eigenpairs, 100 of them for the embedding)
+//! peak resident memory, `BASE_BYTES + n_verts · BYTES_PER_VERTEX`, fitted (minimax of the
+//! ratio) to the peaks `trace.tsv` records for 7 meshes of 5 k to 53 k vertices (the
+//! built-in creature, torus:200 and icosphere:6, FAUST tr_reg_000, SCAPE mesh000, TOSCA
+//! high-res cat0 and michael0) at `--threads 1` and `2`: the estimate is within 0.79–1.26 of
+//! every measured peak. Per vertex it is dominated by the eigensolver's
 //! factor and Krylov basis, the biharmonic embedding `(n, k)` and the functional-map stage,
 //! whose working set grows with the number of global maps in flight (one per thread), which
 //! is most of the spread. It scales with k, so a pipeline with a much larger k needs a
@@ -22,9 +23,9 @@ use symflow_stages::stage::ItemSource;
 use super::exec::Item;
 
 /// Bytes per vertex of the default pipeline's peak (fitted, see the module doc).
-pub const BYTES_PER_VERTEX: u64 = 8 << 10;
+pub const BYTES_PER_VERTEX: u64 = 45 << 8;
 /// Bytes of the process and an item's fixed costs (fitted, see the module doc).
-pub const BASE_BYTES: u64 = 56 << 20;
+pub const BASE_BYTES: u64 = 76 << 20;
 
 /// Estimated peak bytes of one item with `n_verts` vertices.
 pub fn estimate_bytes(n_verts: u64) -> u64 {

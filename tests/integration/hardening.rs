@@ -155,10 +155,10 @@ fn max_memory_holds_items_back_and_runs_an_oversized_one_alone() {
     let d = scratch("memory");
     let pipe = d.join("p.ron");
     std::fs::write(&pipe, eigs_pipeline(3)).unwrap();
-    // Three 2562-vertex spheres: 56 MiB + 20 MiB each by the model (`engine::memory`); a
-    // budget of 190 MiB holds two at a time, 10 MiB runs each alone with a warning.
+    // Three 2562-vertex spheres: 76 MiB + 28 MiB each by the model (`engine::memory`); a
+    // budget of 220 MiB holds two at a time, 10 MiB runs each alone with a warning.
     for (budget, held, alone) in [
-        ("190M", true, false),
+        ("220M", true, false),
         ("10M", true, true),
         ("100G", false, false),
     ] {

@@ -17,7 +17,7 @@ pub struct LoadParams {
     /// Degenerate-face threshold (scale-free; default 1e-12), see `CleanOptions`.
     pub degenerate_ratio: Option<f64>,
     /// Largest vertex count accepted (default 5 000 000), checked against the file's header
-    /// before parsing: the default pipeline needs about 8 KiB per vertex.
+    /// before parsing: the default pipeline needs about 11 KiB per vertex.
     pub max_vertices: Option<u64>,
     /// Largest face count accepted (default 10 000 000), as `max_vertices`.
     pub max_faces: Option<u64>,
