@@ -449,3 +449,39 @@ fn heat_method_errors_agree_with_edge_path_errors() {
         );
     }
 }
+
+/// `symflow run` says when symmetry 0 is unsure: teddy 162's (which fails against the ground
+/// truth) gets a warning, wolf0's (which passes) none, and both confidences are recorded.
+#[test]
+fn run_warns_on_a_low_confidence_symmetry_0_only() {
+    let Some(data) = data_dir("low-confidence warning") else {
+        return;
+    };
+    let out = std::env::temp_dir().join(format!("symflow-confidence-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = succeed(
+        symflow()
+            .args(["--threads", "2", "run", "default"])
+            .arg(data.join("shrec07_watertight/meshes/162.off"))
+            .arg(data.join("tosca_5k/meshes/wolf0.off"))
+            .arg("--out")
+            .arg(&out)
+            .arg("--no-cache"),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    let warned = |item: &str| {
+        err.lines()
+            .any(|l| l.contains(&format!("{item}: symmetry 0 has a low confidence")))
+    };
+    assert!(warned("162"), "no warning for 162: {err}");
+    assert!(!warned("wolf0"), "a warning for wolf0: {err}");
+    let confidence = |item: &str| {
+        let doc: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join(item).join("symmetries.json")).unwrap())
+                .unwrap();
+        doc["symmetries"][0]["confidence"].as_f64().unwrap()
+    };
+    let (low, high) = (confidence("162"), confidence("wolf0"));
+    eprintln!("confidence of symmetry 0: 162 {low:.3}, wolf0 {high:.3}");
+    assert!(low < 0.5 && high >= 0.5, "162 {low}, wolf0 {high}");
+}
