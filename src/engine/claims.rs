@@ -267,6 +267,9 @@ impl Shared {
                         current.lease_s
                     );
                     let _ = std::fs::remove_file(&aside);
+                    // Its checkpoint writes may have left temp files in folders this
+                    // process has swept already.
+                    crate::store::note_dead_writer();
                 }
                 _ => {
                     // It was renewed in between: put it back unless someone else claimed.
@@ -348,8 +351,10 @@ impl Claims {
 impl Drop for Claims {
     fn drop(&mut self) {
         self.shared.stop.store(true, Ordering::Relaxed);
-        // Temp claim files of processes killed while writing one.
+        // Temp claim files of processes killed while writing one, and their manifests' in
+        // the run folder (swept once at the start of the run, maybe before they died).
         let _ = crate::store::sweep_stale_temps(&self.shared.dir);
+        let _ = crate::store::sweep_stale_temps(&self.shared.opts.out);
     }
 }
 

@@ -132,8 +132,19 @@ pub fn filesystem_of(mountinfo: &str, path: &Path) -> Option<String> {
 #[derive(Clone, Debug)]
 pub struct Store {
     root: PathBuf,
-    /// Folders whose dead writers' temp files this process has already removed.
-    swept: std::sync::Arc<std::sync::Mutex<std::collections::HashSet<PathBuf>>>,
+    /// Folders whose dead writers' temp files this process has already removed, with the
+    /// [`WRITERS_DIED`] count at the time.
+    swept: std::sync::Arc<std::sync::Mutex<std::collections::HashMap<PathBuf, u64>>>,
+}
+
+/// Writers this process has learnt are gone (a claim taken over from a killed process): a
+/// folder swept before such news is swept again at its next write, so a temp file the dead
+/// writer left there after the first sweep is not left behind.
+static WRITERS_DIED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// Tells the stores of this process that a writer died (see [`WRITERS_DIED`]).
+pub fn note_dead_writer() {
+    WRITERS_DIED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
 }
 
 /// The writer of a checkpoint temp file name: `.tmp-<pid>-<n>@<host>-<key>` (host given) or the
@@ -249,11 +260,18 @@ impl Store {
         decode_checkpoint(&bytes, kind, stage_version, key)
     }
 
-    /// Removes, the first time this process writes into `dir`, the checkpoint temp files
-    /// there of writers that are gone (a run killed mid-write); see [`super::atomic`] for
-    /// how a writer on another machine is told apart. Failures are logged, never fatal.
+    /// Removes, the first time this process writes into `dir` (and again after news of a
+    /// dead writer, [`note_dead_writer`]), the checkpoint temp files there of writers that
+    /// are gone (a run killed mid-write); see [`super::atomic`] for how a writer on another
+    /// machine is told apart. Failures are logged, never fatal.
     fn sweep_once(&self, dir: &Path) {
-        if !self.swept.lock().expect("store").insert(dir.to_path_buf()) {
+        let epoch = WRITERS_DIED.load(std::sync::atomic::Ordering::Relaxed);
+        let before = self
+            .swept
+            .lock()
+            .expect("store")
+            .insert(dir.to_path_buf(), epoch);
+        if before == Some(epoch) {
             return;
         }
         let Ok(entries) = std::fs::read_dir(dir) else {

@@ -252,12 +252,14 @@ fn four_claiming_processes_do_every_item_once_and_take_over_a_killed_ones_claims
     let items = thirty_meshes();
     let single = reference(&dir, &items);
     let (out, cache) = (dir.join("out"), dir.join("cache"));
+    // A lease of 5 s: renewed every 1.25 s, so that a live process starved of CPU by the
+    // other tests (2 cores, debug builds) is not taken for dead.
     let claim = |w: &str| {
         spawn(
             &items,
             &out,
             &cache,
-            &["--schedule", "claim", "--lease", "2s", "--worker", w],
+            &["--schedule", "claim", "--lease", "5s", "--worker", w],
         )
     };
     let mut kids: Vec<Child> = (0..4).map(|i| claim(&format!("w{i}"))).collect();
@@ -502,8 +504,8 @@ fn the_kubernetes_indexed_job_runs_its_shards_with_the_variables_kubernetes_sets
     );
     assert_eq!(
         String::from_utf8_lossy(&evals.stdout).lines().count(),
-        100,
-        "k = 100 eigenvalues"
+        symflow::stages::detect::SPECTRUM_K,
+        "the default pipeline's eigenvalues"
     );
     assert!(out.join("run.json").exists() && out.join("symmetry-space.json").exists());
     let margs: Vec<String> = mc["args"].as_array().unwrap().iter().map(subst).collect();
