@@ -5,7 +5,9 @@ use serde::{Deserialize, Serialize};
 
 use super::{cluster_1d, offdiag_score, order_symmetries, set_confidence};
 use crate::bdm::Embedding;
-use crate::fmap::{distortion, probes, vertex_areas, Origin, Symmetries, SymmetryKind};
+use crate::fmap::{
+    distortion, probes, return_error, vertex_areas, Origin, Symmetries, SymmetryKind,
+};
 use crate::mesh::Mesh;
 
 /// Parameters of `characterize`.
@@ -101,30 +103,6 @@ pub struct SymmetryReport {
     pub symmetries: Vec<CharacterizedSymmetry>,
 }
 
-/// `‖Tⁿ − id‖`: mean biharmonic distance from each probe where `Tⁿ` is defined to
-/// `Tⁿ(v)`, over the diameter; 0 when there is none.
-fn return_error(emb: &Embedding, probes: &[u32], map: &[i32], n: u32) -> f64 {
-    let (mut sum, mut count) = (0.0, 0usize);
-    for &v in probes {
-        let mut t = v as i32;
-        for _ in 0..n {
-            if t < 0 {
-                break;
-            }
-            t = map[t as usize];
-        }
-        if t >= 0 {
-            sum += emb.dist(v as usize, t as usize);
-            count += 1;
-        }
-    }
-    if count == 0 || emb.diameter <= 0.0 {
-        0.0
-    } else {
-        sum / count as f64 / emb.diameter
-    }
-}
-
 /// Characterizes every symmetry of `syms`.
 pub fn characterize(
     mesh: &Mesh,
@@ -159,8 +137,9 @@ pub fn characterize(
                     .sum(),
                 reversed: s.reversed,
                 order: s.order,
-                involution_error: return_error(emb, &probes, &s.map, 2),
-                closure_error: return_error(emb, &probes, &s.map, s.order.unwrap_or(2)),
+                involution_error: return_error(emb, &probes, &s.map, 2).unwrap_or(0.0),
+                closure_error: return_error(emb, &probes, &s.map, s.order.unwrap_or(2))
+                    .unwrap_or(0.0),
                 offdiag_score: offdiag_score(&s.fmap, s.k),
                 confidence: 0.0,
                 cluster: 0,

@@ -19,7 +19,7 @@ pub use orientation::{
 };
 pub(crate) use partial::probes;
 pub use partial::{distortion, partial_map, PartialMap, PartialOptions, PartialRegion};
-pub use rotations::{compose, rotation_order};
+pub use rotations::{compose, return_error, rotation_order};
 pub use symmetries::{
     symmetry_maps, vertex_areas, FmapOptions, Origin, Symmetries, SymmetryKind, SymmetryMap,
 };

@@ -9,8 +9,8 @@
 
 use super::orientation::{reversed_area_fraction, vertex_normals};
 use super::symmetries::{
-    agreement, defined_probes, near_fixed_fraction, Origin, SymmetryKind, SymmetryMap, SAME_MAP,
-    SEED_MAX_FIXED,
+    agreement, defined_probes, near_fixed_fraction, whole_distortion, Origin, SymmetryKind,
+    SymmetryMap, SAME_MAP, SEED_MAX_FIXED,
 };
 use crate::bdm::Embedding;
 use crate::mesh::Mesh;
@@ -34,20 +34,30 @@ pub fn compose(a: &[i32], b: &[i32]) -> Vec<i32> {
         .collect()
 }
 
-/// Mean biharmonic distance from each probe to its image under `map`, over the diameter.
-fn displacement(emb: &Embedding, probes: &[u32], map: &[i32]) -> f64 {
-    let (mut sum, mut n) = (0.0, 0usize);
+/// `‖Tⁿ − id‖`: the mean biharmonic distance from each probe where `Tⁿ` is defined to
+/// `Tⁿ(v)` (`map` followed `n` times), over the diameter; `None` when it is defined on no
+/// probe. `n = 2` is the involution error, `n = 1` how far the map moves the probes.
+pub fn return_error(emb: &Embedding, probes: &[u32], map: &[i32], n: u32) -> Option<f64> {
+    let (mut sum, mut count) = (0.0, 0usize);
     for &v in probes {
-        let t = map[v as usize];
+        let mut t = v as i32;
+        for _ in 0..n {
+            if t < 0 {
+                break;
+            }
+            t = map[t as usize];
+        }
         if t >= 0 {
             sum += emb.dist(v as usize, t as usize);
-            n += 1;
+            count += 1;
         }
     }
-    if n == 0 || emb.diameter <= 0.0 {
-        return f64::INFINITY;
-    }
-    sum / n as f64 / emb.diameter
+    (count > 0 && emb.diameter > 0.0).then(|| sum / count as f64 / emb.diameter)
+}
+
+/// How far `map` moves the probes ([`return_error`] of one step), ∞ when it is defined on none.
+fn displacement(emb: &Embedding, probes: &[u32], map: &[i32]) -> f64 {
+    return_error(emb, probes, map, 1).unwrap_or(f64::INFINITY)
 }
 
 /// The order of `map` as a rotation: the smallest `n` in `2..=MAX_ORDER` whose power returns
@@ -56,14 +66,7 @@ pub fn rotation_order(emb: &Embedding, probes: &[u32], map: &[i32]) -> Option<u3
     if displacement(emb, probes, map) < RETURN {
         return None;
     }
-    let mut power = map.to_vec();
-    for n in 2..=MAX_ORDER {
-        power = compose(map, &power);
-        if displacement(emb, probes, &power) < RETURN {
-            return Some(n);
-        }
-    }
-    None
+    (2..=MAX_ORDER).find(|&n| return_error(emb, probes, map, n).is_some_and(|e| e < RETURN))
 }
 
 /// Fraction of probe triangles each map of `maps` reverses (its `reversed` field), and the
@@ -133,13 +136,7 @@ pub fn close_group(mesh: &Mesh, emb: &Embedding, maps: &mut Vec<SymmetryMap>) {
         let n = maps.first().map_or(0, |m| m.map.len() as u32);
         super::partial::probes(&(0..n).collect::<Vec<_>>(), 200)
     };
-    let dist = |map: &[i32]| {
-        let images: Vec<u32> = probes
-            .iter()
-            .map(|&v| map[v as usize].max(0) as u32)
-            .collect();
-        super::partial::distortion(emb, &probes, &images)
-    };
+    let dist = |map: &[i32]| whole_distortion(emb, map);
     let is_member = |m: &SymmetryMap| {
         m.kind == SymmetryKind::Global
             && displacement(emb, &probes, &m.map) >= RETURN

@@ -391,7 +391,7 @@ fn defined_fraction(map: &[i32]) -> f64 {
 }
 
 /// Biharmonic distortion of `map` on 200 evenly spaced vertices (unmapped ones skipped).
-fn whole_distortion(emb: &Embedding, map: &[i32]) -> f64 {
+pub(super) fn whole_distortion(emb: &Embedding, map: &[i32]) -> f64 {
     let pr = defined_probes(&[map]);
     let images: Vec<u32> = pr.iter().map(|&v| map[v as usize] as u32).collect();
     distortion(emb, &pr, &images)
