@@ -88,10 +88,17 @@ fn twenty_sigkills_with_resumes_end_byte_identical_to_an_uninterrupted_run() {
     assert_eq!(reference.len(), ITEMS.len(), "one eigenvalue file per item");
     // Kill points: every restart line of the uninterrupted run but each item's last, so that
     // at least one more restart of that item's eigensolve follows: the kill lands mid-stage.
+    // Only the first two thirds: a run interleaves its items differently from the reference,
+    // and near the end of the reference's lines it may have no unfinished eigensolve left.
     let lines: Vec<&str> = err.lines().filter_map(restart_item).collect();
-    let points: Vec<usize> = (0..lines.len())
+    let points: Vec<usize> = (0..lines.len() * 2 / 3)
         .filter(|&i| lines[i + 1..].contains(&lines[i]))
         .collect();
+    eprintln!(
+        "{} kill points among {} restart lines",
+        points.len(),
+        lines.len()
+    );
     assert!(points.len() >= 20, "only {} kill points", points.len());
     let mut state = 7u64;
     for round in 0..20 {
