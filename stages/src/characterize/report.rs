@@ -58,7 +58,7 @@ pub struct CharacterizedSymmetry {
     /// Area fraction of the shape whose image is within `fixed_radius` of itself.
     pub fixed: f64,
     /// Fraction of probe triangles whose orientation the map reverses: about 1 for a
-    /// reflection, about 0 for a rotation (`fmap::reversed_fraction_of_images`).
+    /// reflection, about 0 for a rotation (`fmap::reversed_area_fraction`).
     pub reversed: f64,
     /// A global map that keeps the orientation: its order as a rotation.
     pub order: Option<u32>,

@@ -14,8 +14,7 @@ pub use extrinsic::{mirror_seeds, MirrorSeed};
 pub use fit::{apply_rows, fit_map, fit_rows, nearest_involution, nearest_orthogonal, RowFitter};
 pub use nn::{descend, descend_f32, gather_rows, nearest_rows};
 pub use orientation::{
-    reversed_area_fraction, reversed_fraction, reversed_fraction_of_images, sample_triangles,
-    vertex_normals,
+    reversed_area_fraction, reversed_fraction, sample_triangles, vertex_normals,
 };
 pub(crate) use partial::probes;
 pub use partial::{distortion, partial_map, PartialMap, PartialOptions, PartialRegion};

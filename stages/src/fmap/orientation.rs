@@ -72,7 +72,7 @@ pub fn reversed_fraction(
 
 /// [`reversed_fraction`] of a map given by the *vertex* `images[i]` of each sample
 /// `samples[i]` (a dense map read on the samples), `(m,)` both.
-pub fn reversed_fraction_of_images(
+fn reversed_fraction_of_images(
     mesh: &Mesh,
     normals: &[[f64; 3]],
     samples: &[u32],
