@@ -39,9 +39,20 @@ pub struct ExportArgs {
     /// Output file (default: stdout for txt/json).
     #[arg(long, short)]
     pub output: Option<PathBuf>,
-    /// The cache folder of that run (default: as for `run`).
+    /// The cache folder of that run (default: the one its run.json records, else as for
+    /// `run`).
     #[arg(long)]
     pub cache: Option<PathBuf>,
+}
+
+/// The store to read: `--cache`, else the one the run recorded in its run.json, else the
+/// default `run` uses.
+fn store_of(args: &ExportArgs, manifest: &serde_json::Value) -> std::path::PathBuf {
+    match (&args.cache, manifest["profile"]["cache_dir"].as_str()) {
+        (Some(flag), _) => flag.clone(),
+        (None, Some(recorded)) => std::path::PathBuf::from(recorded),
+        (None, None) => Profile::default().cache_dir(None),
+    }
 }
 
 fn usage(msg: String) -> anyhow::Error {
@@ -98,13 +109,15 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
             args.item
         );
     };
-    let store = Store::open(&Profile::default().cache_dir(args.cache.as_deref()))
-        .map_err(anyhow::Error::msg)?;
+    let store_dir = store_of(args, &manifest);
+    let store = Store::open(&store_dir).map_err(anyhow::Error::msg)?;
     let record = store.get(kind, version as u32, key).map_err(|m| {
         anyhow::anyhow!(
-            "the checkpoint of `{}` for `{}` is not usable ({m:?}); rerun the pipeline",
+            "the checkpoint of `{}` for `{}` is not usable ({m:?}) in the store {}; rerun the \
+             pipeline, or name the run's store with --cache",
             args.node,
-            args.item
+            args.item,
+            store_dir.display()
         )
     })?;
     let mut buf: Vec<u8> = Vec::new();

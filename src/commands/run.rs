@@ -401,7 +401,12 @@ pub fn run(
         Some(_) => items.len(),
         None => mine.iter().filter(|&&m| m).count(),
     };
-    let profile_json = serde_json::to_value(&profile).expect("json");
+    // The store this run used, resolved (flag, profile or default), so `export` and `report`
+    // find the checkpoints without being told `--cache` again.
+    let mut recorded = profile.clone();
+    let store_dir = profile.cache_dir(args.cache.as_deref());
+    recorded.cache_dir = Some(std::path::absolute(&store_dir).unwrap_or(store_dir));
+    let profile_json = serde_json::to_value(&recorded).expect("json");
     let mut rec = Recorder {
         out: &args.out,
         plan: &plan,

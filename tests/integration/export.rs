@@ -38,6 +38,21 @@ fn export_writes_artifacts_from_checkpoints() {
         evals.stdout,
         std::fs::read(out.join("torus-24/spec.spectrum.eigenvalues.txt")).unwrap()
     );
+    // Without --cache, the store the run recorded in run.json (not the default one, which
+    // holds nothing of this run).
+    let recorded = symflow()
+        .arg("export")
+        .arg(&out)
+        .args(["--item", "torus-24", "--node", "spec"])
+        .env("SYMFLOW_CACHE", d.join("elsewhere"))
+        .output()
+        .unwrap();
+    assert!(
+        recorded.status.success(),
+        "{}",
+        String::from_utf8_lossy(&recorded.stderr)
+    );
+    assert_eq!(recorded.stdout, evals.stdout);
     let npy = d.join("phi.npy");
     let r = export(&[
         "--item",
