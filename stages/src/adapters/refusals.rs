@@ -107,7 +107,7 @@ fn fmap_refuses_every_bad_value_and_accepts_its_defaults() {
 
 #[test]
 fn vote_refuses_every_bad_value_and_accepts_its_defaults() {
-    let bad: [Spoil<VoteOptions>; 8] = [
+    let bad: [Spoil<VoteOptions>; 9] = [
         ("eps", |o| o.eps = 0.0),
         ("min_support", |o| o.min_support = f64::NAN),
         ("min_separation", |o| o.min_separation = 1.0),
@@ -120,6 +120,7 @@ fn vote_refuses_every_bad_value_and_accepts_its_defaults() {
             o.descriptor_threshold = f64::INFINITY
         }),
         ("merge_global", |o| o.merge_global = -0.1),
+        ("second_global", |o| o.second_global = 1.5),
     ];
     assert_each_spoil_is_refused::<VoteStage>(&bad);
 }

@@ -9,7 +9,7 @@ use crate::vote::{vote, VoteOptions, Votes};
 
 stage!(
     /// The `vote` stage.
-    VoteStage(VoteOptions) = "vote" v 3,
+    VoteStage(VoteOptions) = "vote" v 4,
     [embedding: Embedding, descriptor: Descriptor, samples: Samples] -> votes: Votes,
     check, compute,
     "correspondence-space voting: WKS-alike sample pairs kept by biharmonic distance support, grouped per symmetry"
@@ -37,7 +37,8 @@ fn check(opts: &mut VoteOptions) -> Result<(), ParamsError> {
     )?;
     above("reach", opts.reach, 0.0)?;
     above("descriptor_threshold", opts.descriptor_threshold, 0.0)?;
-    share("merge_global", opts.merge_global)
+    share("merge_global", opts.merge_global)?;
+    share("second_global", opts.second_global)
 }
 
 /// A batch item with no symmetry is no error, but it is said.

@@ -231,6 +231,7 @@ pub fn symmetry_maps(
         })
         .collect();
     let mut maps: Vec<SymmetryMap> = maps;
+    drop_far_globals(emb, &mut maps);
     promote_whole_partial(mesh, spec, emb, &mass, &mut maps, opts);
     if opts.extrinsic_seeds > 0 {
         add_extrinsic(mesh, spec, emb, &mass, &votes.samples, &mut maps, opts);
@@ -238,6 +239,55 @@ pub fn symmetry_maps(
     rotations::close_group(mesh, emb, &mut maps);
     rotations::classify(mesh, emb, &mut maps);
     Symmetries { n_verts: n, maps }
+}
+
+/// Drops the voted global maps after the first group's that are far less isometric than the
+/// best voted one that is no part identity (fixing at most [`SEED_MAX_FIXED`]): distortion above [`rotations::MEMBER_DISTORTION`] × the best's (at least
+/// [`rotations::DISTORTION_FLOOR`]), the bound the symmetry group's members keep. A further
+/// extraction of the vote (`vote.second_global`) finds a second mirror where a shape has
+/// one (a table), and on an animal also the front ↔ back pairing of its legs, which is no
+/// global symmetry (0.028 against the mirror's 0.000 on the built-in creature). The first
+/// group's map is always kept; each drop is noted on it.
+fn drop_far_globals(emb: &Embedding, maps: &mut Vec<SymmetryMap>) {
+    let voted: Vec<(usize, f64)> = maps
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| m.kind == SymmetryKind::Global && m.origin == Origin::Vote)
+        .map(|(i, m)| (i, whole_distortion(emb, &m.map)))
+        .collect();
+    let Some(&(first, _)) = voted.first() else {
+        return;
+    };
+    // A part identity is very isometric and no measure of the others (SHREC'07 human 3: a
+    // map fixing 27 % of the area, distortion 0.010, beside its mirror's 0.020).
+    let clear: Vec<f64> = voted
+        .iter()
+        .filter(|&&(i, _)| near_fixed_fraction(emb, &maps[i].map) <= SEED_MAX_FIXED)
+        .map(|v| v.1)
+        .collect();
+    if clear.is_empty() {
+        return;
+    }
+    let best = clear
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min)
+        .max(rotations::DISTORTION_FLOOR);
+    let bound = rotations::MEMBER_DISTORTION * best;
+    let far: Vec<(usize, f64)> = voted
+        .into_iter()
+        .filter(|&(i, d)| i != first && d > bound)
+        .collect();
+    for &(i, d) in far.iter().rev() {
+        maps.remove(i);
+        let note = format!(
+            "a further voted global map (distortion {d:.4}) dropped: above {} × the best \
+             voted one's ({best:.4})",
+            rotations::MEMBER_DISTORTION
+        );
+        tracing::info!("{note}");
+        maps[first].notes.push(note);
+    }
 }
 
 /// A seeded map *repeats* a global map already found when this fraction of probe vertices

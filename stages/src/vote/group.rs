@@ -96,6 +96,11 @@ pub fn vote(
             });
         }
     }
+    if seeded && !groups.is_empty() && opts.second_global > 0.0 {
+        groups.extend(further_globals(
+            &kept, &mut alive, &d, m, crit, opts, &supp, samples,
+        ));
+    }
     if seeded && !groups.is_empty() {
         let cut = descriptor_cut(
             desc,
@@ -135,6 +140,77 @@ pub fn vote(
         eps: crit.eps,
         diameter: diam,
     })
+}
+
+/// Further global reflections among the pairs the first group left (`alive`): spectral
+/// extractions, each kept when it holds at least `second_global` times the first group's
+/// pairs and most of its pairs disagree with the first group (else it is the first
+/// symmetry again, from the samples' other pairings). At most `max_global_candidates`, from
+/// at most twice as many extractions.
+#[allow(clippy::too_many_arguments)]
+fn further_globals(
+    kept: &[(u32, u32)],
+    alive: &mut [bool],
+    d: &[f64],
+    m: usize,
+    crit: Criteria,
+    opts: &VoteOptions,
+    supp: &std::collections::HashMap<(u32, u32), u32>,
+    samples: &[u32],
+) -> Vec<VoteGroup> {
+    let first: Vec<(u32, u32)> = (0..kept.len())
+        .filter(|&i| !alive[i])
+        .map(|i| kept[i])
+        .collect();
+    let need = (opts.second_global * first.len() as f64).max(opts.min_pairs as f64);
+    let mut out = Vec::new();
+    for _ in 0..2 * opts.max_global_candidates {
+        if out.len() >= opts.max_global_candidates {
+            break;
+        }
+        let idx: Vec<usize> = (0..kept.len()).filter(|&i| alive[i]).collect();
+        if (idx.len() as f64) < need {
+            break;
+        }
+        let members = extract(kept, &idx, d, m, crit, opts.consistency);
+        if members.is_empty() {
+            break;
+        }
+        for &i in &members {
+            alive[i] = false;
+        }
+        if (members.len() as f64) < need {
+            break;
+        }
+        let pairs: Vec<(u32, u32)> = members.iter().map(|&i| kept[i]).collect();
+        let same = pairs
+            .iter()
+            .filter(|&&p| {
+                let n = first
+                    .iter()
+                    .filter(|&&q| crit.consistent(d, m, p, q))
+                    .count();
+                2 * n >= first.len()
+            })
+            .count();
+        if 2 * same >= pairs.len() {
+            continue;
+        }
+        tracing::debug!(
+            pairs = pairs.len(),
+            first = first.len(),
+            "a further global group"
+        );
+        out.push(VoteGroup {
+            global: true,
+            support: pairs.iter().map(|p| supp[p]).sum(),
+            pairs: pairs
+                .iter()
+                .map(|&(a, b)| [samples[a as usize], samples[b as usize]])
+                .collect(),
+        });
+    }
+    out
 }
 
 /// One mutually consistent, sample-disjoint set among `idx` by spectral extraction.
@@ -249,4 +325,93 @@ fn components(pairs: &[(u32, u32)], d: &[f64], m: usize, radius: f64) -> Vec<Vec
     let mut out: Vec<_> = by_root.into_values().collect();
     out.sort_by_key(|c| std::cmp::Reverse(c.len()));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Euclidean distances among `points`, `(m, m)`.
+    fn distances(points: &[[f64; 2]]) -> Vec<f64> {
+        let m = points.len();
+        let mut d = vec![0.0; m * m];
+        for i in 0..m {
+            for j in 0..m {
+                d[i * m + j] = ((points[i][0] - points[j][0]).powi(2)
+                    + (points[i][1] - points[j][1]).powi(2))
+                .sqrt();
+            }
+        }
+        d
+    }
+
+    /// Generic points of the quadrant `x, y > 0`.
+    const QUADRANT: [[f64; 2]; 5] = [[0.3, 0.9], [0.7, 0.2], [1.1, 0.6], [0.5, 1.4], [1.6, 1.1]];
+
+    /// The first extraction over `pairs`, then `further_globals` over what it left.
+    fn first_and_further(
+        points: &[[f64; 2]],
+        pairs: &[(u32, u32)],
+        second_global: f64,
+    ) -> (Vec<(u32, u32)>, Vec<VoteGroup>) {
+        let (d, m) = (distances(points), points.len());
+        let crit = Criteria { eps: 0.05 };
+        let opts = VoteOptions {
+            second_global,
+            ..VoteOptions::default()
+        };
+        let all: Vec<usize> = (0..pairs.len()).collect();
+        let first = extract(pairs, &all, &d, m, crit, opts.consistency);
+        let mut alive = vec![true; pairs.len()];
+        first.iter().for_each(|&i| alive[i] = false);
+        let supp = pairs.iter().map(|&p| (p, 1)).collect();
+        let samples: Vec<u32> = (0..m as u32).collect();
+        let further = further_globals(pairs, &mut alive, &d, m, crit, &opts, &supp, &samples);
+        (first.iter().map(|&i| pairs[i]).collect(), further)
+    }
+
+    #[test]
+    fn the_second_mirror_of_a_shape_with_two_becomes_a_further_global_group() {
+        // The quadrant's points and their images under x ↦ −x (R1) and y ↦ −y (R2): point
+        // 4q + j, with bit 0 of j the sign of x and bit 1 that of y.
+        let points: Vec<[f64; 2]> = QUADRANT
+            .iter()
+            .flat_map(|&[x, y]| [[x, y], [-x, y], [x, -y], [-x, -y]])
+            .collect();
+        let mirror = |bit: u32| -> Vec<(u32, u32)> {
+            (0..points.len() as u32)
+                .filter(|v| v & bit == 0)
+                .map(|v| (v, v | bit))
+                .collect()
+        };
+        let pairs: Vec<(u32, u32)> = mirror(1).into_iter().chain(mirror(2)).collect();
+        let (first, further) = first_and_further(&points, &pairs, 0.3);
+        assert_eq!(first.len(), 10, "one mirror's ten pairs");
+        let bit = first[0].0 ^ first[0].1;
+        assert!(first.iter().all(|p| p.0 ^ p.1 == bit), "{first:?}");
+        assert_eq!(further.len(), 1, "{further:?}");
+        assert!(further[0].global);
+        let other = 3 - bit;
+        assert_eq!(further[0].pairs.len(), 10);
+        assert!(
+            further[0].pairs.iter().all(|p| p[0] ^ p[1] == other),
+            "{:?}",
+            further[0].pairs
+        );
+        // Ten pairs are fewer than 1.1 times the first group's ten: no further group.
+        assert!(first_and_further(&points, &pairs, 1.1).1.is_empty());
+    }
+
+    #[test]
+    fn the_first_mirror_paired_again_through_near_samples_is_no_further_group() {
+        // Points, their mirror images, and a second sample near each image: the pairs with
+        // the near samples are the first symmetry again.
+        let mut points: Vec<[f64; 2]> = QUADRANT.to_vec();
+        points.extend(QUADRANT.iter().map(|&[x, y]| [-x, y]));
+        points.extend(QUADRANT.iter().map(|&[x, y]| [-x + 0.002, y + 0.001]));
+        let pairs: Vec<(u32, u32)> = (0..5u32).flat_map(|q| [(q, q + 5), (q, q + 10)]).collect();
+        let (first, further) = first_and_further(&points, &pairs, 0.3);
+        assert_eq!(first.len(), 5);
+        assert!(further.is_empty(), "{further:?}");
+    }
 }

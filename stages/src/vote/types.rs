@@ -11,7 +11,12 @@ use super::candidates::CandidatePair;
 pub struct VoteOptions {
     /// Descriptor-nearest partners considered per sample.
     pub per_sample: usize,
-    /// Descriptor threshold, a multiple of the median nearest descriptor distance.
+    /// Descriptor threshold, a multiple of the median nearest descriptor distance. 6 by
+    /// default (3 before issue 29): the mirror halves of a less isometric object (SHREC'07's
+    /// different objects, not poses of one) differ in their signatures by more than a
+    /// posed body's do, and a looser threshold admits their pairs; on the five sets of
+    /// poses it changes no mean by more than 0.5 % (`docs/sensitivity.md`, ×0.5 and ×2
+    /// rows).
     pub descriptor_threshold: f64,
     /// Pairs closer than this are near-identity and excluded.
     pub min_separation: f64,
@@ -54,6 +59,15 @@ pub struct VoteOptions {
     /// front↔back correspondence of a cat's left legs that runs on into its right legs
     /// gives one partial symmetry per leg pair besides the whole).
     pub split_seeds: bool,
+    /// `Seeded`: after the first group, further spectral extractions of the pairs it left
+    /// become global candidates when they hold at least this fraction of its pairs and are
+    /// not the first symmetry again (a table's second mirror, an octopus' further
+    /// reflections); 0: off. From 0.15 to 0.6 the SHREC'07 rotation-orbit landmarks sent
+    /// within their orbit by some symmetry go from 91 to 95 of 96 and no dataset's mean
+    /// moves (`docs/sensitivity.md`); each further group costs one more global map, so the
+    /// default is the largest of those (13 more global maps over the 83 shared shapes at
+    /// 0.6, 62 at 0.3): a second mirror is about as well supported as the first.
+    pub second_global: f64,
 }
 
 /// How `vote` finds partial symmetries.
@@ -70,7 +84,7 @@ impl Default for VoteOptions {
     fn default() -> Self {
         Self {
             per_sample: 6,
-            descriptor_threshold: 3.0,
+            descriptor_threshold: 6.0,
             min_separation: 0.05,
             eps: 0.04,
             min_support: 0.05,
@@ -86,6 +100,7 @@ impl Default for VoteOptions {
             merge_global: 0.15,
             max_global_candidates: 2,
             split_seeds: true,
+            second_global: 0.6,
         }
     }
 }
