@@ -206,15 +206,16 @@ fn tosca_noniso_5k_mean_error_under_0_020_and_only_8_man_02_fails() {
 }
 
 #[test]
-fn shrec07_reflection_classes_per_target_and_only_the_two_teddies_fail() {
+fn shrec07_reflection_classes_per_target_and_only_teddy_162_fails() {
     // Octopus (7) and table (8) have rotation orbits only: no reflection pairs to score.
-    // Teddies 162 and 177 fail (65 % and 90 % under 0.25), both with a low confidence.
+    // Teddy 162 fails (45 % under 0.25), with a low confidence; 177 passes since the WKS cut
+    // is 6 (`vote.descriptor_threshold`).
     Target {
         folder: "shrec07_watertight/meshes",
         meshes: 21,
         target: 0.025,
-        reached: Some(0.0282),
-        failing: &["162", "177"],
+        reached: Some(0.0275),
+        failing: &["162"],
     }
     .check();
 }
@@ -337,7 +338,7 @@ fn eval_finds_every_ground_truth_format_of_the_shared_data() {
 }
 
 /// SHREC'07 octopus (8-fold) and table (4-fold): the orbit landmarks some symmetry sends
-/// within their orbit (target 96 of 96; 90 reached), and every orientation-keeping global
+/// within their orbit (target 96 of 96; 95 reached), and every orientation-keeping global
 /// map reported as a rotation with its order.
 #[test]
 fn shrec07_rotation_orbits_and_rotations_reported_with_their_order() {
@@ -369,7 +370,7 @@ fn shrec07_rotation_orbits_and_rotations_reported_with_their_order() {
     }
     eprintln!("orbit landmarks sent within their orbit: {by_any} of {landmarks} by some symmetry, {by_0} by symmetry 0 (target 96 of 96)");
     assert_eq!(landmarks, 96);
-    assert!(by_any >= 90, "{by_any} of 96 by some symmetry (90 reached)");
+    assert!(by_any >= 95, "{by_any} of 96 by some symmetry (95 reached)");
     let mut rotations = 0;
     for m in meshes {
         let doc: serde_json::Value =

@@ -10,10 +10,10 @@
 //! both and every mesh size: [`SCALE`] is the 5 % of the diameter at which two maps are said
 //! to agree (`fmap::symmetries::NEAR`). Below [`LOW`] `symflow run` warns.
 //!
-//! Calibration on the shared data (`docs/sensitivity.md`): the two shapes whose symmetry 0
-//! fails clearly (SHREC'07 teddies 162 and 177, 65 % and 90 % of pairs under 0.25) get 0.21
-//! and 0.42, below every shape that passes (lowest 0.54); the third failure (TOSCA non-iso
-//! 8_man_02, 98.6 % under 0.25, 0.78) overlaps 12 passing shapes. Other quantities were
+//! Calibration on the shared data (`docs/sensitivity.md`): the shape whose symmetry 0 fails
+//! clearly (SHREC'07 teddy 162, 45 % of pairs under 0.25) gets 0.32, below every shape that
+//! passes (lowest 0.49, teddy 177, which is warned on); the other failure (TOSCA non-iso
+//! 8_man_02, 98.6 % under 0.25, 0.78) overlaps 13 passing shapes. Other quantities were
 //! measured and left out: the support (high on the failures too), the distortion margin to
 //! the next global map (1.00 on teddy 177, whose runner-up is a near copy of it) and the
 //! orientation measure (0.99 on teddy 177).
