@@ -395,12 +395,17 @@ pub fn execute(
                 let ok = outcomes
                     .iter()
                     .all(|o| matches!(o.status, Status::Hit | Status::Computed));
+                // The feed first: a manifest saved while handling `ItemDone` lists the item,
+                // and marks its claim done only if the feed already knows it finished (told
+                // after, a process that saved then and went on waiting kept the claim
+                // running, renewed, for ever: two claiming processes could wait on each
+                // other's finished items).
+                feed.finished(item, ok);
                 on_event(Event::ItemDone {
                     item,
                     outcomes,
                     outputs: st.records,
                 });
-                feed.finished(item, ok);
                 in_flight -= 1;
                 reserved -= opts.estimates.get(item).copied().unwrap_or(0);
             }
@@ -671,6 +676,68 @@ mod tests {
             };
             assert_eq!(done[1].1, expected, "{strategy:?}");
         }
+    }
+
+    /// Records the items it is told finished, in a list the run's events can see.
+    struct Recording {
+        inner: super::super::feed::InOrder,
+        finished: std::rc::Rc<std::cell::RefCell<Vec<usize>>>,
+    }
+
+    impl Feed for Recording {
+        fn next(&mut self) -> super::super::feed::Next {
+            self.inner.next()
+        }
+        fn finished(&mut self, item: usize, _ok: bool) {
+            self.finished.borrow_mut().push(item);
+        }
+        fn abandon(&mut self) -> Vec<usize> {
+            self.inner.abandon()
+        }
+    }
+
+    #[test]
+    fn the_feed_knows_an_item_finished_before_its_item_done_is_handled() {
+        // A claiming feed marks an item's claim done when the manifest saved in the
+        // `ItemDone` handling is written: it must know the item finished by then.
+        let plan = Plan {
+            source: Source {
+                name: "test".into(),
+                text: String::new(),
+            },
+            nodes: vec![node(
+                "src",
+                Box::new(PanicOnBoom),
+                vec![],
+                ErrorStrategy::Terminate,
+            )],
+            digest: String::new(),
+        };
+        let items = [item("one"), item("two"), item("three")];
+        let finished = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+        let mut feed = Recording {
+            inner: super::super::feed::InOrder::all(items.len()),
+            finished: finished.clone(),
+        };
+        let opts = ExecOptions {
+            jobs: 2,
+            par: faer::Par::Seq,
+            force: Default::default(),
+            cancel: Arc::new(AtomicBool::new(false)),
+            max_memory: None,
+            estimates: Vec::new(),
+        };
+        let mut done = 0;
+        execute(&plan, &items, None, &opts, &mut feed, &mut |e| {
+            if let Event::ItemDone { item, .. } = e {
+                assert!(
+                    finished.borrow().contains(&item),
+                    "item {item} not yet told finished"
+                );
+                done += 1;
+            }
+        });
+        assert_eq!(done, 3);
     }
 
     #[test]

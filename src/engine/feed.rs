@@ -22,7 +22,8 @@ pub trait Feed {
     /// The next item to start.
     fn next(&mut self) -> Next;
     /// Called once per started item when every node of it is resolved (`ok`: all hit or
-    /// computed), after the run's own `ItemDone` handling.
+    /// computed), before the run's own `ItemDone` handling (which may save the manifest
+    /// listing the item, and so commit what this feed was told).
     fn finished(&mut self, _item: usize, _ok: bool) {}
     /// On cancellation: the items this feed would still have handed out (reported as
     /// cancelled), and the feed stops.
