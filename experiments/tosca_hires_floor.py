@@ -13,7 +13,7 @@ eval`'s heat-method figures, which are about 10 % lower).
 A ground-truth map scoring about as badly as ours says the landmarks, not the map, set the
 error floor of this dataset.
 
-usage: python scripts/tosca_hires_floor.py RUN_DIR [DATA_DIR]
+usage: python experiments/tosca_hires_floor.py RUN_DIR [DATA_DIR]
   RUN_DIR   a `symflow run` output over ../shared/data/tosca_hires/meshes
   DATA_DIR  ../shared/data by default
 Needs numpy and scipy (the peer venv of ../shared/bench/README.md has them).
@@ -22,28 +22,14 @@ import os
 import sys
 
 import numpy as np
-import scipy.sparse as sp
 import scipy.sparse.csgraph as cg
 from scipy.spatial import cKDTree
 
-
-def read_off(path):
-    tok = open(path).read().split()
-    n, f = int(tok[1]), int(tok[2])
-    v = np.array(tok[4:4 + 3 * n], float).reshape(n, 3)
-    faces = np.array(tok[4 + 3 * n:4 + 3 * n + 4 * f], int).reshape(f, 4)[:, 1:]
-    return v, faces
+from meshes import edge_graph, read_off
 
 
 def area(v, f):
     return 0.5 * np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1).sum()
-
-
-def edge_graph(v, f):
-    e = np.vstack([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
-    w = np.linalg.norm(v[e[:, 0]] - v[e[:, 1]], axis=1)
-    g = sp.coo_matrix((w, (e[:, 0], e[:, 1])), shape=(len(v),) * 2).tocsr()
-    return g.maximum(g.T)
 
 
 def icp(x, target, iters=40):
@@ -77,7 +63,7 @@ def landmarks(data, cls):
 
 def main():
     run = sys.argv[1]
-    data = sys.argv[2] if len(sys.argv) > 2 else os.path.join(os.path.dirname(__file__), '../../shared/data')
+    data = sys.argv[2] if len(sys.argv) > 2 else os.path.join(os.path.dirname(os.path.abspath(__file__)), '../../shared/data')
     print(f"{'item':10s} {'align':>7s} {'BCICP mirror':>13s} {'symflow':>8s}")
     rows = []
     for item in sorted(os.listdir(run)):
