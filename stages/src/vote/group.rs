@@ -86,14 +86,7 @@ pub fn vote(
             components(&pairs, &d, m, opts.link_radius * diam)
         };
         for part in parts.into_iter().filter(|p| p.len() >= opts.min_pairs) {
-            groups.push(VoteGroup {
-                global: first,
-                support: part.iter().map(|p| supp[p]).sum(),
-                pairs: part
-                    .iter()
-                    .map(|&(a, b)| [samples[a as usize], samples[b as usize]])
-                    .collect(),
-            });
+            groups.push(group_of(&part, first, &supp, samples));
         }
     }
     if seeded && !groups.is_empty() && opts.second_global > 0.0 {
@@ -201,16 +194,26 @@ fn further_globals(
             first = first.len(),
             "a further global group"
         );
-        out.push(VoteGroup {
-            global: true,
-            support: pairs.iter().map(|p| supp[p]).sum(),
-            pairs: pairs
-                .iter()
-                .map(|&(a, b)| [samples[a as usize], samples[b as usize]])
-                .collect(),
-        });
+        out.push(group_of(&pairs, true, supp, samples));
     }
     out
+}
+
+/// The group of sample-index `pairs`, as vertex pairs, with their summed support.
+fn group_of(
+    pairs: &[(u32, u32)],
+    global: bool,
+    supp: &std::collections::HashMap<(u32, u32), u32>,
+    samples: &[u32],
+) -> VoteGroup {
+    VoteGroup {
+        global,
+        support: pairs.iter().map(|p| supp[p]).sum(),
+        pairs: pairs
+            .iter()
+            .map(|&(a, b)| [samples[a as usize], samples[b as usize]])
+            .collect(),
+    }
 }
 
 /// One mutually consistent, sample-disjoint set among `idx` by spectral extraction.
