@@ -40,17 +40,12 @@ fn export_writes_artifacts_from_checkpoints() {
     );
     // Without --cache, the store the run recorded in run.json (not the default one, which
     // holds nothing of this run).
-    let recorded = symflow()
-        .arg("export")
-        .arg(&out)
-        .args(["--item", "torus-24", "--node", "spec"])
-        .env("SYMFLOW_CACHE", d.join("elsewhere"))
-        .output()
-        .unwrap();
-    assert!(
-        recorded.status.success(),
-        "{}",
-        String::from_utf8_lossy(&recorded.stderr)
+    let recorded = succeed(
+        symflow()
+            .arg("export")
+            .arg(&out)
+            .args(["--item", "torus-24", "--node", "spec"])
+            .env("SYMFLOW_CACHE", d.join("elsewhere")),
     );
     assert_eq!(recorded.stdout, evals.stdout);
     let npy = d.join("phi.npy");
