@@ -295,8 +295,7 @@ fn eval_finds_every_ground_truth_format_of_the_shared_data() {
         "shrec07_watertight/meshes/384.off",
         "face_sfm/sfm_reference.obj",
     ];
-    let out = std::env::temp_dir().join(format!("symflow-eval-shared-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
+    let out = crate::support::scratch("accuracy", "eval-shared");
     succeed(
         symflow()
             .args(["--threads", "2", "run", "default"])
@@ -346,8 +345,7 @@ fn shrec07_rotation_orbits_and_rotations_reported_with_their_order() {
         return;
     };
     let meshes = ["121", "126", "128", "142", "143", "152"];
-    let out = std::env::temp_dir().join(format!("symflow-rotations-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
+    let out = crate::support::scratch("accuracy", "rotations");
     succeed(
         symflow()
             .args(["--threads", "2", "run", "default"])
@@ -458,8 +456,7 @@ fn run_warns_on_a_low_confidence_symmetry_0_only() {
     let Some(data) = data_dir("low-confidence warning") else {
         return;
     };
-    let out = std::env::temp_dir().join(format!("symflow-confidence-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
+    let out = crate::support::scratch("accuracy", "confidence");
     let o = succeed(
         symflow()
             .args(["--threads", "2", "run", "default"])

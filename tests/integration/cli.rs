@@ -4,8 +4,7 @@ use crate::support::{json_vec, succeed, symflow};
 
 #[test]
 fn eigs_prints_k_eigenvalues_and_writes_npy() {
-    let dir = std::env::temp_dir().join(format!("symflow-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = crate::support::scratch("cli", "eigs");
     let npy = dir.join("phi.npy");
     let out = succeed(
         symflow()
@@ -84,7 +83,8 @@ fn a_reader_that_closes_the_pipe_early_is_not_an_error() {
 
 #[test]
 fn bench_eigs_keeps_the_fastest_of_its_repeats() {
-    let json = std::env::temp_dir().join(format!("symflow-bench-{}.jsonl", std::process::id()));
+    let dir = crate::support::scratch("cli", "bench");
+    let json = dir.join("bench.jsonl");
     let out = succeed(
         symflow()
             .args([
@@ -117,7 +117,6 @@ fn bench_eigs_keeps_the_fastest_of_its_repeats() {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    let _ = std::fs::remove_file(&json);
     assert_eq!(rows.len(), 2);
     for (row, k) in rows.iter().zip([10, 20]) {
         assert_eq!(row["k"], k);

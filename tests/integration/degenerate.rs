@@ -7,11 +7,8 @@ use std::process::{Command, Output};
 use symflow::stages::mesh::{write_off, Mesh};
 use symflow::stages::shapes;
 
-fn tempdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("symflow-degen-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn tempdir(tag: &str) -> crate::support::Scratch {
+    crate::support::scratch("degen", tag)
 }
 
 fn write(dir: &Path, name: &str, mesh: &Mesh) -> PathBuf {

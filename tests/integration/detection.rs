@@ -355,9 +355,6 @@ fn default_pipeline_writes_symmetries_json_maps_and_fmaps() {
     }
 }
 
-fn tempdir(tag: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("symflow-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn tempdir(tag: &str) -> crate::support::Scratch {
+    crate::support::scratch("detect", tag)
 }

@@ -8,7 +8,7 @@ use crate::support::{
 };
 use std::process::{Command, Output};
 
-fn scratch(name: &str) -> PathBuf {
+fn scratch(name: &str) -> crate::support::Scratch {
     crate::support::scratch("engine", name)
 }
 
@@ -181,7 +181,7 @@ const SLOW_ITEMS: &[&str] = &[
 ];
 
 /// A scratch folder with the eigs pipeline at k = 60: `(dir, pipeline, out, cache)`.
-fn slow_batch(name: &str) -> (PathBuf, PathBuf, PathBuf, PathBuf) {
+fn slow_batch(name: &str) -> (crate::support::Scratch, PathBuf, PathBuf, PathBuf) {
     let d = scratch(name);
     let pipe = write(&d, "p.ron", &eigs_pipeline(60));
     let (out, cache) = (d.join("o"), d.join("cache"));

@@ -7,18 +7,15 @@ use crate::support::json_vec;
 
 use crate::support::succeed;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use symflow::stages::geodesic::{HeatGeodesics, HeatOptions};
 use symflow::stages::mesh::{write_off, Mesh};
 use symflow::stages::shapes;
 
-fn tempdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("symflow-eval-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn tempdir(tag: &str) -> crate::support::Scratch {
+    crate::support::scratch("eval", tag)
 }
 
 fn write_mesh(path: &Path, mesh: &Mesh) {

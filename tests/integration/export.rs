@@ -8,7 +8,7 @@ use crate::engine::{run, write};
 use crate::support::eigs_pipeline;
 use crate::support::symflow;
 
-fn scratch(name: &str) -> std::path::PathBuf {
+fn scratch(name: &str) -> crate::support::Scratch {
     crate::support::scratch("export", name)
 }
 

@@ -7,13 +7,13 @@ use crate::support::succeed;
 
 use std::path::{Path, PathBuf};
 
-use crate::support::{eigs_pipeline, item_outputs, run_cmd};
+use crate::support::{eigs_pipeline, item_outputs, run_cmd, Scratch};
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
 /// A scratch folder for test `name` with the eigs pipeline of these tests in it: `(dir, pipe)`.
-fn scratch_with_pipeline(name: &str) -> (PathBuf, PathBuf) {
+fn scratch_with_pipeline(name: &str) -> (Scratch, PathBuf) {
     let d = crate::support::scratch("faults", name);
     let pipe = d.join("p.ron");
     std::fs::write(&pipe, eigs_pipeline(40)).unwrap();
@@ -21,13 +21,13 @@ fn scratch_with_pipeline(name: &str) -> (PathBuf, PathBuf) {
 }
 
 /// As [`scratch_with_pipeline`], after one successful run into `dir/o` with cache `dir/c`:
-/// `(pipe, out, cache)`.
-fn after_one_run(name: &str) -> (PathBuf, PathBuf, PathBuf) {
+/// `(dir, pipe, out, cache)`.
+fn after_one_run(name: &str) -> (Scratch, PathBuf, PathBuf, PathBuf) {
     let (d, pipe) = scratch_with_pipeline(name);
     let (out, cache) = (d.join("o"), d.join("c"));
     let r = cmd(&pipe, &out, &cache).output().unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    (pipe, out, cache)
+    (d, pipe, out, cache)
 }
 
 const ITEMS: &[&str] = &[
@@ -257,7 +257,7 @@ fn checkpoint_files(cache: &Path) -> Vec<PathBuf> {
 
 #[test]
 fn other_store_formats_are_misses_and_stale_temp_files_are_collected() {
-    let (pipe, out, cache) = after_one_run("format");
+    let (_d, pipe, out, cache) = after_one_run("format");
     // The header's first field is the store format (bincode varint right after the 12-byte
     // preamble): pretend every checkpoint was written by store format 2.
     let files = checkpoint_files(&cache);
@@ -304,7 +304,7 @@ fn other_store_formats_are_misses_and_stale_temp_files_are_collected() {
 
 #[test]
 fn a_rerun_removes_the_output_temp_files_of_a_killed_run_and_keeps_a_live_writers() {
-    let (pipe, out, cache) = after_one_run("output-temps");
+    let (_d, pipe, out, cache) = after_one_run("output-temps");
     let reference = item_outputs(&out);
     // A process that has exited: the writer of a temp file left by a kill between the write
     // and the rename. The test process itself stands for a live writer.

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use crate::support::eigs_pipeline;
 use std::process::{Command, Output};
 
-fn scratch(name: &str) -> PathBuf {
+fn scratch(name: &str) -> crate::support::Scratch {
     crate::support::scratch("hard", name)
 }
 

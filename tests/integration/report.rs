@@ -10,10 +10,10 @@ use std::process::Command;
 use symflow::report::colour::symmetry_colours;
 use symflow::stages::mesh::parse_ply_coloured;
 
-use crate::support::{files_below, scratch, succeed, symflow};
+use crate::support::{files_below, scratch, succeed, symflow, Scratch};
 
-/// `symflow run default ITEMS --out DIR/run --report`, once per test.
-fn run_with_report(name: &str, items: &[&str]) -> PathBuf {
+/// `symflow run default ITEMS --out DIR/run --report`, once per test: `(DIR, DIR/run)`.
+fn run_with_report(name: &str, items: &[&str]) -> (Scratch, PathBuf) {
     let d = scratch("report", name);
     let run = d.join("run");
     succeed(
@@ -24,7 +24,7 @@ fn run_with_report(name: &str, items: &[&str]) -> PathBuf {
             .arg(&run)
             .args(["--no-cache", "-q", "--report"]),
     );
-    run
+    (d, run)
 }
 
 /// Every `src="…"` and `href="…"` of an HTML text.
@@ -41,7 +41,7 @@ fn references(html: &str) -> Vec<String> {
 
 #[test]
 fn a_run_report_references_only_its_own_files_and_draws_every_symmetry() {
-    let run = run_with_report("creature", &["builtin:creature"]);
+    let (_d, run) = run_with_report("creature", &["builtin:creature"]);
     let rep = run.join("report");
     let pages: Vec<PathBuf> = files_below(&rep)
         .into_iter()
@@ -78,7 +78,7 @@ fn a_run_report_references_only_its_own_files_and_draws_every_symmetry() {
 
 #[test]
 fn a_bad_item_is_marked_with_its_reason_and_a_non_run_is_a_usage_error() {
-    let run = run_with_report("bad", &["builtin:creature", "builtin:icosphere:3"]);
+    let (_d, run) = run_with_report("bad", &["builtin:creature", "builtin:icosphere:3"]);
     std::fs::write(run.join("icosphere-3/symmetries.json"), "{ not json").unwrap();
     std::fs::remove_file(run.join("creature/symmetry-1.map")).unwrap();
     let out = run.join("again");
@@ -115,7 +115,7 @@ fn a_bad_item_is_marked_with_its_reason_and_a_non_run_is_a_usage_error() {
 
 #[test]
 fn the_coloured_ply_reads_back_with_the_same_vertices_faces_and_colours() {
-    let run = run_with_report("ply", &["builtin:creature"]);
+    let (_d, run) = run_with_report("ply", &["builtin:creature"]);
     let ply = run.join("c.ply");
     succeed(
         symflow()
@@ -199,7 +199,7 @@ fn the_pages_load_in_headless_chromium_with_every_image_and_a_drawn_view() {
     let Some(bin) = chromium() else {
         return;
     };
-    let run = run_with_report("browser", &["builtin:creature"]);
+    let (_d, run) = run_with_report("browser", &["builtin:creature"]);
     let rep = run.join("report");
     let profile = run.join("chromium-profile");
     for page in [rep.join("index.html"), rep.join("items/creature.html")] {
@@ -284,7 +284,7 @@ fn the_index_shows_what_symflow_eval_kept_beside_the_run() {
         return;
     };
     let mesh = data.join("tosca_5k/meshes/cat0.off");
-    let run = run_with_report("eval", &[mesh.to_str().unwrap()]);
+    let (_d, run) = run_with_report("eval", &[mesh.to_str().unwrap()]);
     let printed = crate::support::eval_json(&run);
     let kept: serde_json::Value =
         serde_json::from_slice(&std::fs::read(run.join("eval.json")).unwrap()).unwrap();

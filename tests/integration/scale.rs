@@ -243,7 +243,6 @@ fn three_shards_compute_every_key_once_and_a_killed_shard_recomputes_only_its_mi
     );
     assert_same_as_reference(&out, &single);
     assert_no_temp_files(&[&out, &cache]);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -328,7 +327,6 @@ fn four_claiming_processes_do_every_item_once_and_take_over_a_killed_ones_claims
     }
     assert_same_as_reference(&out, &single);
     assert_no_temp_files(&[&out, &cache]);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -404,7 +402,6 @@ fn bad_shards_and_mismatched_merges_are_usage_errors_that_write_nothing() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -512,7 +509,6 @@ fn the_kubernetes_indexed_job_runs_its_shards_with_the_variables_kubernetes_sets
     succeed(symflow().args(&margs));
     let run = read(&out.join("run.json"));
     assert_eq!(run["items"].as_array().unwrap().len(), 5);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -622,5 +618,4 @@ fn a_slurm_job_array_and_its_dependent_merge_match_one_process() {
         );
     }
     assert_same_as_reference(&out, &single);
-    let _ = std::fs::remove_dir_all(&dir);
 }

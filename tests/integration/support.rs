@@ -128,11 +128,48 @@ pub fn assert_spectrum_contract(name: &str, ops: &Operators, s: &Spectrum) {
 }
 
 /// A fresh, empty scratch folder for one test: `<tmp>/symflow-<suite>-<pid>-<name>`.
-pub fn scratch(suite: &str, name: &str) -> PathBuf {
+///
+/// The folder is removed when the guard drops, so a passing suite leaves nothing in the temp
+/// dir (a full run writes a few GiB of checkpoints); a failing test keeps its folder and says
+/// where, for inspection.
+pub fn scratch(suite: &str, name: &str) -> Scratch {
     let d = std::env::temp_dir().join(format!("symflow-{suite}-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    Scratch(d)
+}
+
+/// A test's scratch folder (see [`scratch`]); derefs to its path.
+#[derive(Debug)]
+pub struct Scratch(PathBuf);
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<std::ffi::OsStr> for Scratch {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.0.as_os_str()
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            eprintln!("kept the failing test's folder {}", self.0.display());
+        } else {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
 }
 
 /// The smallest real pipeline (load → laplacian → eigs with `k` eigenpairs), as RON text.
