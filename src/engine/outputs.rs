@@ -36,6 +36,7 @@ pub fn symmetries_json(mesh: &str, source: &str, report: &SymmetryReport) -> ser
                 "origin": match s.origin {
                     Origin::Vote => "vote",
                     Origin::Extrinsic => "extrinsic",
+                    Origin::Arms => "arms",
                     Origin::Composition => "composition",
                 },
                 "reversed": s.reversed,

@@ -16,6 +16,7 @@ mod mutation;
 mod operators;
 mod partial;
 mod report;
+mod rotations;
 mod scale;
 mod shared_data;
 mod spectra;

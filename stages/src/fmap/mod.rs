@@ -1,15 +1,17 @@
 //! Transformation-space mapping (paper §III-H): one functional map per voted symmetry, with
 //! its dense vertex map.
 
+mod arms;
 mod extrinsic;
 mod fit;
 mod nn;
 mod orientation;
 mod partial;
-mod rotations;
+pub(crate) mod rotations;
 mod symmetries;
 mod zoomout;
 
+pub use arms::{arm_cycle, seed_distortion, turn_pairs, ArmCycle};
 pub use extrinsic::{mirror_seeds, MirrorSeed};
 pub use fit::{apply_rows, fit_map, fit_rows, nearest_involution, nearest_orthogonal, RowFitter};
 pub use nn::{descend, descend_f32, gather_rows, nearest_rows};
@@ -22,4 +24,4 @@ pub use rotations::{compose, return_error, rotation_order};
 pub use symmetries::{
     symmetry_maps, vertex_areas, FmapOptions, Origin, Symmetries, SymmetryKind, SymmetryMap,
 };
-pub use zoomout::{euclidean_fps, global_map, DenseMap, ZoomOutOptions};
+pub use zoomout::{dense_map, euclidean_fps, global_map, DenseMap, PairSense, ZoomOutOptions};

@@ -2,11 +2,13 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::arms::{arm_cycle, seed_distortion, turn_pairs};
 use super::extrinsic::{mirror_seeds, MirrorSeed};
 use super::fit::fit_map;
+use super::orientation::{reversed_area_fraction, vertex_normals};
 use super::partial::{distortion, partial_map, probes, PartialOptions, PartialRegion};
 use super::rotations;
-use super::zoomout::{global_map, DenseMap, ZoomOutOptions};
+use super::zoomout::{dense_map, global_map, DenseMap, PairSense, ZoomOutOptions};
 use crate::bdm::Embedding;
 use crate::eigs::Spectrum;
 use crate::mesh::Mesh;
@@ -29,6 +31,8 @@ pub enum Origin {
     Vote,
     /// A mirror plane of the shape in space (`FmapOptions::extrinsic_seeds`).
     Extrinsic,
+    /// The turn by one arm of a cycle of alike arms (`FmapOptions::arm_turns`, `arms.rs`).
+    Arms,
     /// A power of a rotation found otherwise (`rotations.rs`).
     Composition,
 }
@@ -67,6 +71,13 @@ pub struct FmapOptions {
     /// without); on teddy 162 a seeded map is the only one that follows the ground-truth
     /// mirror.
     pub extrinsic_seeds: usize,
+    /// Seed one more global map, a rotation, from a cycle of alike arms when the shape has
+    /// one (`arms.rs`): the turn by one arm. Kept when it keeps the orientation, has an
+    /// order, and is as isometric as a member of the symmetry group
+    /// (`rotations::MEMBER_DISTORTION`); its powers then follow by composition. The seed is
+    /// checked before its ZoomOut runs, so a shape whose alike tips are no arms of a turn
+    /// (legs, head and tail) costs only the seed (a few ms).
+    pub arm_turns: bool,
 }
 
 impl Default for FmapOptions {
@@ -79,6 +90,7 @@ impl Default for FmapOptions {
             promote_ratio: 0.2,
             promote_coverage: 0.4,
             extrinsic_seeds: 0,
+            arm_turns: true,
         }
     }
 }
@@ -235,6 +247,9 @@ pub fn symmetry_maps(
     promote_whole_partial(mesh, spec, emb, &mass, &mut maps, opts);
     if opts.extrinsic_seeds > 0 {
         add_extrinsic(mesh, spec, emb, &mass, &votes.samples, &mut maps, opts);
+    }
+    if opts.arm_turns {
+        add_arm_turn(mesh, spec, emb, &mass, &votes.samples, &mut maps, opts);
     }
     rotations::close_group(mesh, emb, &mut maps);
     rotations::classify(mesh, emb, &mut maps);
@@ -419,6 +434,92 @@ fn add_extrinsic(
         }
         maps.push(m);
     }
+}
+
+/// Appends the turn by one arm of `samples`' cycle of alike arms (`arms.rs`), when the
+/// shape has one and its seed and map pass the checks below; each decision is logged and
+/// the kept map's notes say where it came from.
+///
+/// The reference is the best distortion among the global maps that are no part identity
+/// (at least [`rotations::DISTORTION_FLOOR`]); the seed and the map must be within
+/// [`rotations::MEMBER_DISTORTION`] × it, the bound of the group's members. The map must
+/// also keep the orientation ([`rotations::KEEPS`]), return to the identity within
+/// `rotations::MAX_ORDER` turns, move the shape, and repeat no global map.
+fn add_arm_turn(
+    mesh: &Mesh,
+    spec: &Spectrum,
+    emb: &Embedding,
+    mass: &[f64],
+    samples: &[u32],
+    maps: &mut Vec<SymmetryMap>,
+    opts: &FmapOptions,
+) {
+    let Some(cycle) = arm_cycle(emb, samples) else {
+        return;
+    };
+    let reference = maps
+        .iter()
+        .filter(|m| {
+            m.kind == SymmetryKind::Global && near_fixed_fraction(emb, &m.map) <= SEED_MAX_FIXED
+        })
+        .map(|m| whole_distortion(emb, &m.map))
+        .fold(f64::INFINITY, f64::min);
+    let bound = rotations::MEMBER_DISTORTION
+        * if reference.is_finite() {
+            reference.max(rotations::DISTORTION_FLOOR)
+        } else {
+            rotations::DISTORTION_FLOOR
+        };
+    let pairs = turn_pairs(emb, &cycle, samples);
+    let seed = seed_distortion(emb, &pairs);
+    let what = format!(
+        "arm turn: a cycle of {} alike arms, seed distortion {seed:.4}",
+        cycle.tips.len()
+    );
+    if seed > bound {
+        tracing::info!("{what} > {bound:.4}: no turn, not refined");
+        return;
+    }
+    let d = dense_map(
+        mesh,
+        spec,
+        emb,
+        mass,
+        &pairs,
+        PairSense::Directed,
+        &opts.zoomout,
+    );
+    let map: Vec<i32> = d.map.iter().map(|&t| t as i32).collect();
+    let dist = whole_distortion(emb, &map);
+    let reversed = reversed_area_fraction(mesh, &vertex_normals(mesh), &map);
+    let probes = defined_probes(&[&map]);
+    let order = rotations::rotation_order(emb, &probes, &map);
+    let verdict = if dist > bound {
+        Some(format!("distortion {dist:.4} > {bound:.4}"))
+    } else if reversed >= rotations::KEEPS {
+        Some(format!("reverses {reversed:.2} of the area (no turn)"))
+    } else if order.is_none() {
+        Some("no order (its powers do not return)".to_string())
+    } else if near_fixed_fraction(emb, &map) > SEED_MAX_FIXED {
+        Some("part identity".to_string())
+    } else {
+        maps.iter()
+            .position(|g| {
+                g.kind == SymmetryKind::Global && agreement(emb, &g.map, &map) >= SAME_MAP
+            })
+            .map(|i| format!("repeats global map {i}"))
+    };
+    if let Some(why) = verdict {
+        tracing::info!("{what}: its map dropped, {why}");
+        return;
+    }
+    tracing::info!("{what}: a turn of order {order:?}, distortion {dist:.4}");
+    let mut m = SymmetryMap::global(d, Origin::Arms, pairs, 0);
+    m.notes.insert(
+        0,
+        format!("{what}; the map's distortion {dist:.4} (bound {bound:.4})"),
+    );
+    maps.push(m);
 }
 
 /// A map fixing more than this fraction of the vertices is near the identity (which has no

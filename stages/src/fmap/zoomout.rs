@@ -156,12 +156,34 @@ impl Candidate {
     }
 }
 
-/// The size-`k0` map fitted to the voted pairs, both orientations (a reflection is an
-/// involution).
-fn fit_pairs(spec: &Spectrum, pairs: &[[u32; 2]], k0: usize, mu: f64) -> Vec<f64> {
+/// What a seed pair `[x, x′]` says: a reflection's map swaps the two (`T(x) = x′` and
+/// `T(x′) = x`, the vote's pairs and a mirror plane's); a rotation's only sends `x` to `x′`
+/// (`arms.rs`: its inverse is the turn the other way).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PairSense {
+    /// `T(x) = x′` and `T(x′) = x`.
+    Swap,
+    /// `T(x) = x′` only.
+    Directed,
+}
+
+/// The size-`k0` map fitted to the seed pairs: both ways for [`PairSense::Swap`] (a
+/// reflection is an involution), `x ↦ x′` only for [`PairSense::Directed`].
+fn fit_pairs(
+    spec: &Spectrum,
+    pairs: &[[u32; 2]],
+    sense: PairSense,
+    k0: usize,
+    mu: f64,
+) -> Vec<f64> {
     let (n, phi) = (spec.n_verts, &spec.evecs);
-    let src: Vec<u32> = pairs.iter().flat_map(|p| [p[0], p[1]]).collect();
-    let dst: Vec<u32> = pairs.iter().flat_map(|p| [p[1], p[0]]).collect();
+    let (src, dst): (Vec<u32>, Vec<u32>) = match sense {
+        PairSense::Swap => (
+            pairs.iter().flat_map(|p| [p[0], p[1]]).collect(),
+            pairs.iter().flat_map(|p| [p[1], p[0]]).collect(),
+        ),
+        PairSense::Directed => pairs.iter().map(|p| (p[0], p[1])).unzip(),
+    };
     let a = gather_rows(phi, n, k0, Some(&src));
     let b = gather_rows(phi, n, k0, Some(&dst));
     fit_rows(&a, &b, &vec![1.0; src.len()], &spec.evals[..k0], k0, mu)
@@ -175,6 +197,7 @@ fn zoomout_on_samples(
     emb: &Embedding,
     samples: &[u32],
     pairs: &[[u32; 2]],
+    sense: PairSense,
     mut c: Vec<f64>,
     k0: usize,
     k_end: usize,
@@ -205,12 +228,25 @@ fn zoomout_on_samples(
             .expect("pair vertices are samples");
         samples[t_s[i] as usize] as usize
     };
-    let violation = pairs
-        .iter()
-        .map(|p| emb.dist(image(p[0]), p[1] as usize) + emb.dist(image(p[1]), p[0] as usize))
-        .sum::<f64>()
-        / (2 * pairs.len()).max(1) as f64
-        / emb.diameter.max(f64::MIN_POSITIVE);
+    let (sum, count) = match sense {
+        PairSense::Swap => (
+            pairs
+                .iter()
+                .map(|p| {
+                    emb.dist(image(p[0]), p[1] as usize) + emb.dist(image(p[1]), p[0] as usize)
+                })
+                .sum::<f64>(),
+            2 * pairs.len(),
+        ),
+        PairSense::Directed => (
+            pairs
+                .iter()
+                .map(|p| emb.dist(image(p[0]), p[1] as usize))
+                .sum::<f64>(),
+            pairs.len(),
+        ),
+    };
+    let violation = sum / count.max(1) as f64 / emb.diameter.max(f64::MIN_POSITIVE);
     let probe = probes(samples, 200);
     let probe_img: Vec<u32> = probe.iter().map(|&v| image(v) as u32).collect();
     Candidate {
@@ -282,6 +318,22 @@ pub fn global_map(
     pairs: &[[u32; 2]],
     opts: &ZoomOutOptions,
 ) -> DenseMap {
+    dense_map(mesh, spec, emb, mass, pairs, PairSense::Swap, opts)
+}
+
+/// The dense map seeded by `pairs` read as `sense` says. A [`PairSense::Directed`] seed is a
+/// rotation's: no reflection is preferred to it (`prefer_reflection`) and its fits are
+/// projected on the orthogonal matrices, never the involutions.
+pub fn dense_map(
+    mesh: &Mesh,
+    spec: &Spectrum,
+    emb: &Embedding,
+    mass: &[f64],
+    pairs: &[[u32; 2]],
+    sense: PairSense,
+    opts: &ZoomOutOptions,
+) -> DenseMap {
+    let directed = sense == PairSense::Directed;
     let n = spec.n_verts;
     let phi = &spec.evecs;
     let kf = opts.k_final.clamp(1, spec.k);
@@ -309,8 +361,18 @@ pub fn global_map(
     let runs: Vec<Candidate> = starts
         .par_iter()
         .map(|&k0| {
-            let c0 = fit_pairs(spec, pairs, k0, opts.mu);
-            zoomout_on_samples(spec, emb, &samples, pairs, c0, k0, k_sel.max(k0), step)
+            let c0 = fit_pairs(spec, pairs, sense, k0, opts.mu);
+            zoomout_on_samples(
+                spec,
+                emb,
+                &samples,
+                pairs,
+                sense,
+                c0,
+                k0,
+                k_sel.max(k0),
+                step,
+            )
         })
         .collect();
     // The smallest start is preferred (low-frequency fits are the most robust on humans); a
@@ -321,7 +383,7 @@ pub fn global_map(
             best = i;
         }
     }
-    if opts.prefer_reflection > 0.0 && runs.len() > 1 {
+    if opts.prefer_reflection > 0.0 && runs.len() > 1 && !directed {
         let normals = vertex_normals(mesh);
         let tri = sample_triangles(mesh, &samples);
         let reversed: Vec<f64> = runs
@@ -364,15 +426,16 @@ pub fn global_map(
     let t0 = std::time::Instant::now();
     let chosen = runs.into_iter().nth(best).expect("one candidate at least");
     let k_chosen = k_sel.max(starts[best]);
-    let Candidate { c, t_s, .. } =
-        zoomout_on_samples(spec, emb, &samples, pairs, chosen.c, k_chosen, kf, step);
+    let Candidate { c, t_s, .. } = zoomout_on_samples(
+        spec, emb, &samples, pairs, sense, chosen.c, k_chosen, kf, step,
+    );
     tracing::debug!(
         seconds = t0.elapsed().as_secs_f64(),
         "zoomout to k_final on samples"
     );
     // A map that keeps the orientation is a rotation, an involution only if a half turn:
     // the projection on involutions is for reflections.
-    let involution = opts.orthogonal && opts.involution && {
+    let involution = opts.orthogonal && opts.involution && !directed && {
         let normals = vertex_normals(mesh);
         let tri = sample_triangles(mesh, &samples);
         let r = reversed_fraction(mesh, &normals, &samples, &tri, &t_s);

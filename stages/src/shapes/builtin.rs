@@ -1,6 +1,6 @@
 //! Parsing `builtin:NAME[:ARG]` names into shapes.
 
-use super::{capsule, creature, icosphere, square_patch, torus, Creature};
+use super::{capsule, creature, icosphere, square_patch, star, torus, Creature, STAR_SPACING};
 use crate::mesh::{Mesh, MeshError, MeshErrorKind};
 
 /// The built-in names and what their argument means.
@@ -20,6 +20,10 @@ pub const BUILTIN_NAMES: &[(&str, &str)] = &[
     (
         "capsule[:N]",
         "capsule r = 0.5, length 2, N vertices per ring (default 48)",
+    ),
+    (
+        "star[:N]",
+        "flat star of N alike arms about a round body, N in [3, 12] (default 5): N-fold turns",
     ),
     (
         "patch[:N]",
@@ -86,6 +90,7 @@ pub fn builtin(spec: &str) -> Result<Builtin, MeshError> {
             plain(capsule(0.5, 1.0, n, (n / 4).max(2), (n / 2).max(2)))
         }
         "patch" => plain(square_patch(num(32.0, 1.0, 4096.0)? as u32)),
+        "star" => plain(star(num(5.0, 3.0, 12.0)? as u32, STAR_SPACING).mesh),
         other => {
             let known: Vec<&str> = BUILTIN_NAMES.iter().map(|(n, _)| *n).collect();
             return Err(bad(format!(
