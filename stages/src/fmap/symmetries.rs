@@ -76,7 +76,8 @@ pub struct FmapOptions {
     /// order, and is as isometric as a member of the symmetry group
     /// (`rotations::MEMBER_DISTORTION`); its powers then follow by composition. The seed is
     /// checked before its ZoomOut runs, so a shape whose alike tips are no arms of a turn
-    /// (legs, head and tail) costs only the seed (a few ms).
+    /// (legs, head and tail) costs only the seed (15 ms on 52k vertices; a refined seed one
+    /// more global map). Sensitivity: `docs/sensitivity.md` § Turns.
     pub arm_turns: bool,
 }
 
@@ -437,8 +438,9 @@ fn add_extrinsic(
 }
 
 /// Appends the turn by one arm of `samples`' cycle of alike arms (`arms.rs`), when the
-/// shape has one and its seed and map pass the checks below; each decision is logged and
-/// the kept map's notes say where it came from.
+/// shape has one and its seed and map pass the checks below; each decision is logged, a
+/// turn not kept is noted on the first global map, and a kept one's notes say where it came
+/// from.
 ///
 /// The reference is the best distortion among the global maps that are no part identity
 /// (at least [`rotations::DISTORTION_FLOOR`]); the seed and the map must be within
@@ -454,6 +456,7 @@ fn add_arm_turn(
     maps: &mut Vec<SymmetryMap>,
     opts: &FmapOptions,
 ) {
+    let t0 = std::time::Instant::now();
     let Some(cycle) = arm_cycle(emb, samples) else {
         return;
     };
@@ -476,8 +479,16 @@ fn add_arm_turn(
         "arm turn: a cycle of {} alike arms, seed distortion {seed:.4}",
         cycle.tips.len()
     );
+    tracing::debug!(seconds = t0.elapsed().as_secs_f64(), "arm turn seed");
+    // A decision against the turn is noted on the first global map, as the other drops are.
+    let record = |maps: &mut Vec<SymmetryMap>, note: String| {
+        tracing::info!("{note}");
+        if let Some(first) = maps.iter_mut().find(|m| m.kind == SymmetryKind::Global) {
+            first.notes.push(note);
+        }
+    };
     if seed > bound {
-        tracing::info!("{what} > {bound:.4}: no turn, not refined");
+        record(maps, format!("{what} > {bound:.4}: no turn, not refined"));
         return;
     }
     let d = dense_map(
@@ -510,7 +521,7 @@ fn add_arm_turn(
             .map(|i| format!("repeats global map {i}"))
     };
     if let Some(why) = verdict {
-        tracing::info!("{what}: its map dropped, {why}");
+        record(maps, format!("{what}: its map dropped, {why}"));
         return;
     }
     tracing::info!("{what}: a turn of order {order:?}, distortion {dist:.4}");
