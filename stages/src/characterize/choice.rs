@@ -11,8 +11,9 @@
 //!    symmetry a person sees first on an animal, a human, a face) comes before one that
 //!    keeps it (a rotation, `order` set); rotations follow, the whole group of them.
 //! 4. **Found before derived.** Voted maps come before those seeded by a mirror plane in
-//!    space, which come before compositions of other maps (`Origin`'s order): a derived
-//!    map is reported for completeness, not to replace what the vote found.
+//!    space, then the turn seeded by a cycle of arms, then compositions of other maps
+//!    (`Origin`'s order): a derived map is reported for completeness, not to replace what
+//!    the vote found.
 //! 5. **The most isometric.** Lowest distortion first.
 //!
 //! Partial symmetries follow, by decreasing support. Measured alternatives (an extrinsic

@@ -360,6 +360,17 @@ pub(super) fn agreement(emb: &Embedding, a: &[i32], b: &[i32]) -> f64 {
     near as f64 / pr.len().max(1) as f64
 }
 
+/// The distortion of each global map of `maps` that is no part identity (fixing at most
+/// [`SEED_MAX_FIXED`] of the probes): what a seeded map is measured against.
+fn clear_global_distortions(emb: &Embedding, maps: &[SymmetryMap]) -> Vec<f64> {
+    maps.iter()
+        .filter(|m| {
+            m.kind == SymmetryKind::Global && near_fixed_fraction(emb, &m.map) <= SEED_MAX_FIXED
+        })
+        .map(|m| whole_distortion(emb, &m.map))
+        .collect()
+}
+
 /// Appends the global maps seeded by the first `opts.extrinsic_seeds` mirror planes of
 /// `mesh` that do not repeat a global map of `maps` (a repeat is noted on the map it
 /// repeats).
@@ -393,13 +404,7 @@ fn add_extrinsic(
         })
         .collect();
     // The reference distortion: voted global maps that are no near-identity.
-    let voted: Vec<f64> = maps
-        .iter()
-        .filter(|m| {
-            m.kind == SymmetryKind::Global && near_fixed_fraction(emb, &m.map) <= SEED_MAX_FIXED
-        })
-        .map(|m| whole_distortion(emb, &m.map))
-        .collect();
+    let voted = clear_global_distortions(emb, maps);
     let seeded: Vec<f64> = found
         .iter()
         .map(|m| whole_distortion(emb, &m.map))
@@ -460,12 +465,8 @@ fn add_arm_turn(
     let Some(cycle) = arm_cycle(emb, samples) else {
         return;
     };
-    let reference = maps
-        .iter()
-        .filter(|m| {
-            m.kind == SymmetryKind::Global && near_fixed_fraction(emb, &m.map) <= SEED_MAX_FIXED
-        })
-        .map(|m| whole_distortion(emb, &m.map))
+    let reference = clear_global_distortions(emb, maps)
+        .into_iter()
         .fold(f64::INFINITY, f64::min);
     let bound = rotations::MEMBER_DISTORTION
         * if reference.is_finite() {
