@@ -5,17 +5,17 @@ use std::io::Write;
 use symflow::stages::mesh::{parse_obj, read_mesh, write_off, ReadOptions};
 use symflow::stages::shapes::creature;
 
-fn tmp(name: &str, bytes: &[u8]) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("symflow-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+/// `bytes` written to a file `name` in a scratch folder of its own: `(folder, file)`.
+fn tmp(name: &str, bytes: &[u8]) -> (crate::support::Scratch, std::path::PathBuf) {
+    let dir = crate::support::scratch("loaders", name);
     let p = dir.join(name);
     std::fs::File::create(&p).unwrap().write_all(bytes).unwrap();
-    p
+    (dir, p)
 }
 
 #[test]
 fn file_errors_name_the_file() {
-    let p = tmp("big.off", b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+    let (_d, p) = tmp("big.off", b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
     let e = read_mesh(&p, &ReadOptions { max_file_bytes: 10 })
         .unwrap_err()
         .to_string();
@@ -26,7 +26,7 @@ fn file_errors_name_the_file() {
             p.display()
         )
     );
-    let e = read_mesh(&tmp("x.stl", b"solid"), &ReadOptions::default())
+    let e = read_mesh(&tmp("x.stl", b"solid").1, &ReadOptions::default())
         .unwrap_err()
         .to_string();
     assert!(
@@ -43,7 +43,7 @@ fn file_errors_name_the_file() {
         e.starts_with("/nonexistent/m.off: cannot read the file: "),
         "{e}"
     );
-    let e = read_mesh(&tmp("bin.off", b"OFF\n\xff\xfe"), &ReadOptions::default())
+    let e = read_mesh(&tmp("bin.off", b"OFF\n\xff\xfe").1, &ReadOptions::default())
         .unwrap_err()
         .to_string();
     assert!(e.contains("bin.off: the file is not UTF-8 text"), "{e}");
@@ -54,7 +54,7 @@ fn off_round_trip_is_exact() {
     let mesh = creature(0.06).mesh;
     let mut buf = Vec::new();
     write_off(&mesh, &mut buf).unwrap();
-    let back = read_mesh(&tmp("c.off", &buf), &ReadOptions::default()).unwrap();
+    let back = read_mesh(&tmp("c.off", &buf).1, &ReadOptions::default()).unwrap();
     assert_eq!(back, mesh);
 }
 
