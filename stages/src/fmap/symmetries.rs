@@ -8,7 +8,7 @@ use super::fit::fit_map;
 use super::orientation::{reversed_area_fraction, vertex_normals};
 use super::partial::{distortion, partial_map, probes, PartialOptions, PartialRegion};
 use super::rotations;
-use super::zoomout::{dense_map, global_map, DenseMap, PairSense, ZoomOutOptions};
+use super::zoomout::{dense_map, DenseMap, PairSense, ZoomOutOptions};
 use crate::bdm::Embedding;
 use crate::eigs::Spectrum;
 use crate::mesh::Mesh;
@@ -165,6 +165,25 @@ pub fn vertex_areas(mesh: &Mesh) -> Vec<f64> {
     a
 }
 
+/// What a seeded global map is computed from: the mesh, its spectrum (`evecs (n_verts, k)`),
+/// its biharmonic embedding and its lumped vertex areas normalized to sum 1, `(n_verts,)`.
+#[derive(Clone, Copy)]
+struct Shape<'a> {
+    mesh: &'a Mesh,
+    spec: &'a Spectrum,
+    emb: &'a Embedding,
+    mass: &'a [f64],
+}
+
+impl Shape<'_> {
+    /// The dense map seeded by `pairs` (`zoomout::dense_map`).
+    fn dense(&self, pairs: &[[u32; 2]], sense: PairSense, opts: &ZoomOutOptions) -> DenseMap {
+        dense_map(
+            self.mesh, self.spec, self.emb, self.mass, pairs, sense, opts,
+        )
+    }
+}
+
 /// Maps every group of `votes`.
 pub fn symmetry_maps(
     mesh: &Mesh,
@@ -175,6 +194,12 @@ pub fn symmetry_maps(
 ) -> Symmetries {
     let n = spec.n_verts;
     let mass = vertex_areas(mesh);
+    let shape = Shape {
+        mesh,
+        spec,
+        emb,
+        mass: &mass,
+    };
     let graph = crate::geodesic::EdgeGraph::new(mesh);
     // Every vertex's nearest sample along the edges (the cells of `PartialRegion::Cover`).
     let cell: Vec<u32> = graph
@@ -191,7 +216,7 @@ pub fn symmetry_maps(
         .map(|(i, g)| {
             let t0 = std::time::Instant::now();
             let out = if g.global {
-                let d = global_map(mesh, spec, emb, &mass, &g.pairs, &opts.zoomout);
+                let d = shape.dense(&g.pairs, PairSense::Swap, &opts.zoomout);
                 SymmetryMap::global(d, Origin::Vote, g.pairs.clone(), g.support)
             } else {
                 let p = partial_map(emb, &graph, &g.pairs, &cell, &opts.partial);
@@ -245,12 +270,12 @@ pub fn symmetry_maps(
         .collect();
     let mut maps: Vec<SymmetryMap> = maps;
     drop_far_globals(emb, &mut maps);
-    promote_whole_partial(mesh, spec, emb, &mass, &mut maps, opts);
+    promote_whole_partial(shape, &mut maps, opts);
     if opts.extrinsic_seeds > 0 {
-        add_extrinsic(mesh, spec, emb, &mass, &votes.samples, &mut maps, opts);
+        add_extrinsic(shape, &votes.samples, &mut maps, opts);
     }
     if opts.arm_turns {
-        add_arm_turn(mesh, spec, emb, &mass, &votes.samples, &mut maps, opts);
+        add_arm_turn(shape, &votes.samples, &mut maps, opts);
     }
     rotations::close_group(mesh, emb, &mut maps);
     rotations::classify(mesh, emb, &mut maps);
@@ -374,15 +399,10 @@ fn clear_global_distortions(emb: &Embedding, maps: &[SymmetryMap]) -> Vec<f64> {
 /// Appends the global maps seeded by the first `opts.extrinsic_seeds` mirror planes of
 /// `mesh` that do not repeat a global map of `maps` (a repeat is noted on the map it
 /// repeats).
-fn add_extrinsic(
-    mesh: &Mesh,
-    spec: &Spectrum,
-    emb: &Embedding,
-    mass: &[f64],
-    samples: &[u32],
-    maps: &mut Vec<SymmetryMap>,
-    opts: &FmapOptions,
-) {
+fn add_extrinsic(shape: Shape, samples: &[u32], maps: &mut Vec<SymmetryMap>, opts: &FmapOptions) {
+    let Shape {
+        mesh, emb, mass, ..
+    } = shape;
     use rayon::prelude::*;
     let seeds: Vec<MirrorSeed> = mirror_seeds(mesh, mass, samples)
         .into_iter()
@@ -392,7 +412,7 @@ fn add_extrinsic(
     let found: Vec<SymmetryMap> = seeds
         .into_par_iter()
         .map(|seed| {
-            let d = global_map(mesh, spec, emb, mass, &seed.pairs, &opts.zoomout);
+            let d = shape.dense(&seed.pairs, PairSense::Swap, &opts.zoomout);
             let what = format!(
                 "extrinsic seed: the mirror through the plane of normal ({:.3}, {:.3}, {:.3}) \
                  (residual {:.4} √area)",
@@ -452,15 +472,8 @@ fn add_extrinsic(
 /// [`rotations::MEMBER_DISTORTION`] × it, the bound of the group's members. The map must
 /// also keep the orientation ([`rotations::KEEPS`]), return to the identity within
 /// `rotations::MAX_ORDER` turns, move the shape, and repeat no global map.
-fn add_arm_turn(
-    mesh: &Mesh,
-    spec: &Spectrum,
-    emb: &Embedding,
-    mass: &[f64],
-    samples: &[u32],
-    maps: &mut Vec<SymmetryMap>,
-    opts: &FmapOptions,
-) {
+fn add_arm_turn(shape: Shape, samples: &[u32], maps: &mut Vec<SymmetryMap>, opts: &FmapOptions) {
+    let Shape { mesh, emb, .. } = shape;
     let t0 = std::time::Instant::now();
     let Some(cycle) = arm_cycle(emb, samples) else {
         return;
@@ -492,15 +505,7 @@ fn add_arm_turn(
         record(maps, format!("{what} > {bound:.4}: no turn, not refined"));
         return;
     }
-    let d = dense_map(
-        mesh,
-        spec,
-        emb,
-        mass,
-        &pairs,
-        PairSense::Directed,
-        &opts.zoomout,
-    );
+    let d = shape.dense(&pairs, PairSense::Directed, &opts.zoomout);
     let map: Vec<i32> = d.map.iter().map(|&t| t as i32).collect();
     let dist = whole_distortion(emb, &map);
     let reversed = reversed_area_fraction(mesh, &vertex_normals(mesh), &map);
@@ -564,14 +569,8 @@ pub(super) fn whole_distortion(emb: &Embedding, map: &[i32]) -> f64 {
 /// `promote_coverage` of the vertices, when its distortion is below `promote_ratio` × the best global candidate's; the
 /// refit becomes a global symmetry when it is more isometric than that candidate and not
 /// near the identity (at most [`MAX_FIXED`] of the vertices fixed).
-fn promote_whole_partial(
-    mesh: &Mesh,
-    spec: &Spectrum,
-    emb: &Embedding,
-    mass: &[f64],
-    maps: &mut [SymmetryMap],
-    opts: &FmapOptions,
-) {
+fn promote_whole_partial(shape: Shape, maps: &mut [SymmetryMap], opts: &FmapOptions) {
+    let emb = shape.emb;
     if !(opts.promote_ratio > 0.0) {
         return;
     }
@@ -594,7 +593,7 @@ fn promote_whole_partial(
     let Some((i, partial_d)) = candidate else {
         return;
     };
-    let d = global_map(mesh, spec, emb, mass, &maps[i].pairs, &opts.zoomout);
+    let d = shape.dense(&maps[i].pairs, PairSense::Swap, &opts.zoomout);
     let map: Vec<i32> = d.map.into_iter().map(|t| t as i32).collect();
     let global_d = whole_distortion(emb, &map);
     let m = &mut maps[i];
