@@ -106,3 +106,45 @@ fn an_eight_armed_star_reports_its_seven_turns_each_where_the_known_turn_puts_th
         );
     }
 }
+
+/// With the extrinsic seeds on, the flat star's three principal planes are all mirrors of it:
+/// the plane of the arms (top ↔ bottom) and two planes across it. Each seeded map is as
+/// isometric as a group member (its distortion is within `MAX_SEED_DISTORTION` × the best
+/// map's, floored at `DISTORTION_FLOOR` as the group's bound is: the flips the vote finds are
+/// near-exact on this grid, 0.0006), so all three are kept; symmetry 0 is the top ↔ bottom
+/// mirror, which sends every vertex to its image below the plane.
+#[test]
+fn the_flat_stars_principal_planes_seed_three_mirrors_and_symmetry_0_is_top_to_bottom() {
+    let d = scratch("rotations", "star-planes");
+    succeed(
+        symflow()
+            .args([
+                "--threads",
+                "2",
+                "run",
+                "default",
+                "builtin:star:8",
+                "--out",
+            ])
+            .arg(&*d)
+            .args(["--no-cache", "-q", "--set", "fmap.extrinsic_seeds=3"]),
+    );
+    let st = star(8, STAR_SPACING);
+    let p = &st.mesh.positions;
+    let syms = symmetries(&d, "star-8");
+    let seeded = syms.iter().filter(|s| s.2 == "extrinsic").count();
+    assert_eq!(seeded, 3, "mirrors seeded by the principal planes");
+    let (kind, _, origin, map) = &syms[0];
+    assert_eq!((kind.as_str(), origin.as_str()), ("global", "extrinsic"));
+    let below = (0..p.len())
+        .filter(|&v| {
+            let (x, y) = (p[v], p[map[v] as usize]);
+            (x[0] - y[0]).abs() + (x[1] + y[1]).abs() + (x[2] - y[2]).abs() < 0.05
+        })
+        .count();
+    assert!(
+        below * 10 >= p.len() * 9,
+        "{below} of {} vertices mirrored in y",
+        p.len()
+    );
+}

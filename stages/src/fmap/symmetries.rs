@@ -337,9 +337,13 @@ pub(super) const SAME_MAP: f64 = 0.8;
 /// See [`SAME_MAP`].
 const NEAR: f64 = 0.05;
 /// A seeded map is dropped when its distortion is above this multiple of the best voted
-/// global map's (of the best seeded one's when the vote found none): a plane that is no
+/// global map's (of the best seeded one's when the vote found none), that distortion taken
+/// as at least `rotations::DISTORTION_FLOOR` as the group's bound is: a plane that is no
 /// mirror of the shape gives a map far from an isometry (0.098 against 0.011 on a SHREC'07
-/// fish), while the ground-truth mirror of teddy 162 is 1.13 × the voted maps'.
+/// fish), while the ground-truth mirror of teddy 162 is 1.13 × the voted maps'. Without the
+/// floor, a near-exact voted map (a flat star's flip, 0.0006) dropped the star's true mirrors
+/// (0.0040); with it, on the shared data one more map is kept (a second mirror of fish 229,
+/// 0.019 beside its mirror's 0.0024), and no symmetry 0 or best map changes.
 const MAX_SEED_DISTORTION: f64 = 2.0;
 
 /// A seeded map is dropped when more than this fraction of probe vertices stay within
@@ -429,11 +433,14 @@ fn add_extrinsic(shape: Shape, samples: &[u32], maps: &mut Vec<SymmetryMap>, opt
         .iter()
         .map(|m| whole_distortion(emb, &m.map))
         .collect();
+    // At least the floor below which two maps are equally isometric, as for the group's
+    // members (`rotations::DISTORTION_FLOOR`).
     let reference = voted
         .iter()
         .chain(if voted.is_empty() { &seeded[..] } else { &[] })
         .copied()
-        .fold(f64::INFINITY, f64::min);
+        .fold(f64::INFINITY, f64::min)
+        .max(rotations::DISTORTION_FLOOR);
     for (m, dist) in found.into_iter().zip(seeded) {
         let what = &m.notes[0];
         let near_fixed = near_fixed_fraction(emb, &m.map);
