@@ -2,12 +2,15 @@
 
 use std::path::Path;
 
-use symflow::stages::shapes::{star, STAR_SPACING};
+use symflow::stages::shapes::{star, Star, STAR_SPACING};
 
-use crate::support::{scratch, succeed, symflow};
+use crate::support::{scratch, succeed, symflow, Scratch};
 
-/// `(kind, order)` of every symmetry of `item` in `symmetries.json`, with its map.
-fn symmetries(out: &Path, item: &str) -> Vec<(String, Option<u64>, String, Vec<i64>)> {
+/// A reported symmetry: kind, order, origin and vertex map.
+type Symmetry = (String, Option<u64>, String, Vec<i64>);
+
+/// Every symmetry of `item` in `symmetries.json`, with its map.
+fn symmetries(out: &Path, item: &str) -> Vec<Symmetry> {
     let doc: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join(item).join("symmetries.json")).unwrap())
             .unwrap();
@@ -32,6 +35,28 @@ fn symmetries(out: &Path, item: &str) -> Vec<(String, Option<u64>, String, Vec<i
         .collect()
 }
 
+/// `symflow run default builtin:star:8` with `extra` arguments into a scratch folder
+/// `name`: the folder, the star (its positions are the run's mesh) and its symmetries.
+fn run_star8(name: &str, extra: &[&str]) -> (Scratch, Star, Vec<Symmetry>) {
+    let d = scratch("rotations", name);
+    succeed(
+        symflow()
+            .args([
+                "--threads",
+                "2",
+                "run",
+                "default",
+                "builtin:star:8",
+                "--out",
+            ])
+            .arg(&*d)
+            .args(["--no-cache", "-q"])
+            .args(extra),
+    );
+    let syms = symmetries(&d, "star-8");
+    (d, star(8, STAR_SPACING), syms)
+}
+
 fn gcd(a: u64, b: u64) -> u64 {
     if b == 0 {
         a
@@ -48,23 +73,8 @@ fn gcd(a: u64, b: u64) -> u64 {
 #[test]
 fn an_eight_armed_star_reports_its_seven_turns_each_where_the_known_turn_puts_the_vertices() {
     let arms = 8u64;
-    let d = scratch("rotations", "star");
-    succeed(
-        symflow()
-            .args([
-                "--threads",
-                "2",
-                "run",
-                "default",
-                "builtin:star:8",
-                "--out",
-            ])
-            .arg(&*d)
-            .args(["--no-cache", "-q"]),
-    );
-    let st = star(arms as u32, STAR_SPACING);
+    let (_d, st, syms) = run_star8("star", &[]);
     let p = &st.mesh.positions;
-    let syms = symmetries(&d, "star-8");
     assert!(
         syms.iter().all(|s| s.3.len() == p.len()),
         "the run's mesh is the star's"
@@ -115,23 +125,8 @@ fn an_eight_armed_star_reports_its_seven_turns_each_where_the_known_turn_puts_th
 /// mirror, which sends every vertex to its image below the plane.
 #[test]
 fn the_flat_stars_principal_planes_seed_three_mirrors_and_symmetry_0_is_top_to_bottom() {
-    let d = scratch("rotations", "star-planes");
-    succeed(
-        symflow()
-            .args([
-                "--threads",
-                "2",
-                "run",
-                "default",
-                "builtin:star:8",
-                "--out",
-            ])
-            .arg(&*d)
-            .args(["--no-cache", "-q", "--set", "fmap.extrinsic_seeds=3"]),
-    );
-    let st = star(8, STAR_SPACING);
+    let (_d, st, syms) = run_star8("star-planes", &["--set", "fmap.extrinsic_seeds=3"]);
     let p = &st.mesh.positions;
-    let syms = symmetries(&d, "star-8");
     let seeded = syms.iter().filter(|s| s.2 == "extrinsic").count();
     assert_eq!(seeded, 3, "mirrors seeded by the principal planes");
     let (kind, _, origin, map) = &syms[0];
