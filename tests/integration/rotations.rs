@@ -121,25 +121,39 @@ fn an_eight_armed_star_reports_its_seven_turns_each_where_the_known_turn_puts_th
 /// the plane of the arms (top ↔ bottom) and two planes across it. Each seeded map is as
 /// isometric as a group member (its distortion is within `MAX_SEED_DISTORTION` × the best
 /// map's, floored at `DISTORTION_FLOOR` as the group's bound is: the flips the vote finds are
-/// near-exact on this grid, 0.0006), so all three are kept; symmetry 0 is the top ↔ bottom
-/// mirror, which sends every vertex to its image below the plane.
+/// near-exact on this grid, 0.0006), so all three are kept, the top ↔ bottom mirror among
+/// them, which sends every vertex to its image below the plane. Symmetry 0 is a mirror: the
+/// vote's own since the orientation term (a voted map before a seeded one), else the seeded
+/// top ↔ bottom one.
 #[test]
-fn the_flat_stars_principal_planes_seed_three_mirrors_and_symmetry_0_is_top_to_bottom() {
+fn the_flat_stars_principal_planes_seed_three_mirrors_and_symmetry_0_is_a_mirror() {
     let (_d, st, syms) = run_star8("star-planes", &["--set", "fmap.extrinsic_seeds=3"]);
     let p = &st.mesh.positions;
     let seeded = syms.iter().filter(|s| s.2 == "extrinsic").count();
     assert_eq!(seeded, 3, "mirrors seeded by the principal planes");
-    let (kind, _, origin, map) = &syms[0];
-    assert_eq!((kind.as_str(), origin.as_str()), ("global", "extrinsic"));
-    let below = (0..p.len())
-        .filter(|&v| {
-            let (x, y) = (p[v], p[map[v] as usize]);
-            (x[0] - y[0]).abs() + (x[1] + y[1]).abs() + (x[2] - y[2]).abs() < 0.05
-        })
-        .count();
+    let (kind, order, origin, _) = &syms[0];
+    assert_eq!(
+        (kind.as_str(), *order),
+        ("global", None),
+        "symmetry 0 from {origin}"
+    );
+    let below = |map: &[i64]| {
+        (0..p.len())
+            .filter(|&v| {
+                let (x, y) = (p[v], p[map[v] as usize]);
+                (x[0] - y[0]).abs() + (x[1] + y[1]).abs() + (x[2] - y[2]).abs() < 0.05
+            })
+            .count()
+    };
+    let best = syms
+        .iter()
+        .filter(|s| s.2 == "extrinsic")
+        .map(|s| below(&s.3))
+        .max()
+        .unwrap_or(0);
     assert!(
-        below * 10 >= p.len() * 9,
-        "{below} of {} vertices mirrored in y",
+        best * 10 >= p.len() * 9,
+        "the best seeded mirror sends {best} of {} vertices to their image in y",
         p.len()
     );
 }

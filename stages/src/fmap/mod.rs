@@ -5,6 +5,7 @@ mod arms;
 mod extrinsic;
 mod fit;
 mod nn;
+mod orient;
 mod orientation;
 mod partial;
 pub(crate) mod rotations;
@@ -15,6 +16,9 @@ pub use arms::{arm_cycle, seed_distortion, turn_pairs, ArmCycle};
 pub use extrinsic::{mirror_seeds, MirrorSeed};
 pub use fit::{apply_rows, fit_map, fit_rows, nearest_involution, nearest_orthogonal, RowFitter};
 pub use nn::{descend, descend_f32, gather_rows, nearest_rows};
+pub use orient::{
+    closer_sense, fit_oriented, orientation_ops, orientation_residual, Orient, OrientationOps,
+};
 pub use orientation::{
     reversed_area_fraction, reversed_fraction, sample_triangles, vertex_normals,
 };

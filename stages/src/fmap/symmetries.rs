@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use super::arms::{arm_cycle, seed_distortion, turn_pairs};
 use super::extrinsic::{mirror_seeds, MirrorSeed};
 use super::fit::fit_map;
+use super::orient::{orientation_ops, OrientationOps};
 use super::orientation::{reversed_area_fraction, vertex_normals};
 use super::partial::{distortion, partial_map, probes, PartialOptions, PartialRegion};
 use super::rotations;
@@ -173,13 +174,22 @@ struct Shape<'a> {
     spec: &'a Spectrum,
     emb: &'a Embedding,
     mass: &'a [f64],
+    /// The orientation operators at the ZoomOut's `k_final` (`None` when its term is off).
+    orient: Option<&'a OrientationOps>,
 }
 
 impl Shape<'_> {
     /// The dense map seeded by `pairs` (`zoomout::dense_map`).
     fn dense(&self, pairs: &[[u32; 2]], sense: PairSense, opts: &ZoomOutOptions) -> DenseMap {
         dense_map(
-            self.mesh, self.spec, self.emb, self.mass, pairs, sense, opts,
+            self.mesh,
+            self.spec,
+            self.emb,
+            self.mass,
+            pairs,
+            sense,
+            self.orient,
+            opts,
         )
     }
 }
@@ -194,11 +204,14 @@ pub fn symmetry_maps(
 ) -> Symmetries {
     let n = spec.n_verts;
     let mass = vertex_areas(mesh);
+    let orient = (opts.zoomout.orient > 0.0)
+        .then(|| orientation_ops(mesh, spec, opts.zoomout.k_final.max(opts.zoomout.select_at)));
     let shape = Shape {
         mesh,
         spec,
         emb,
         mass: &mass,
+        orient: orient.as_ref(),
     };
     let graph = crate::geodesic::EdgeGraph::new(mesh);
     // Every vertex's nearest sample along the edges (the cells of `PartialRegion::Cover`).

@@ -18,6 +18,7 @@ use super::fit::{
     apply_rows, apply_rows_f32, fit_rows, nearest_involution, nearest_orthogonal, RowFitter,
 };
 use super::nn::{descend_f32, gather_rows, nearest_rows};
+use super::orient::{closer_sense, fit_oriented, orientation_residual, Orient, OrientationOps};
 use super::orientation::{reversed_fraction, sample_triangles, vertex_normals};
 use super::partial::{distortion, probes};
 use crate::bdm::Embedding;
@@ -80,6 +81,17 @@ pub struct ZoomOutOptions {
     /// same weight holds on every mesh size and area. 50 and 200 are the table's ×0.5 and
     /// ×2 rows (`docs/sensitivity.md`).
     pub commute: f64,
+    /// Weight of the orientation term in the fits of the pairs and of the samples' run
+    /// (`orient.rs`, Ren et al. 2018): `‖D̂_f C ± C D̂_f‖²` over heat kernel signatures `f`,
+    /// with the sign of the relation the start's plain fit is closer to (a reflection's
+    /// anticommutation, a rotation's commutation; a directed seed is a rotation). 0: off.
+    /// Scale: at weight 1 a map of the opposite orientation (`C` = I for a reflection's
+    /// relation) costs `4k`, the largest misfit of one orthogonal map to another
+    /// (`‖Q₁ − Q₂‖²_F ≤ 4k`; the data term is normalized to that scale). 2 by default, the
+    /// lowest score of the weights measured (0.5, 1, 2, 4: `docs/sensitivity.md` § Orientation
+    /// term): the non-isometric and human datasets gain at every weight of 1 or more, SHREC'07
+    /// is where the weight matters.
+    pub orient: f64,
 }
 
 impl Default for ZoomOutOptions {
@@ -98,6 +110,7 @@ impl Default for ZoomOutOptions {
             involution: true,
             prefer_reflection: 2.0,
             commute: 100.0,
+            orient: 2.0,
         }
     }
 }
@@ -148,6 +161,8 @@ struct Candidate {
     violation: f64,
     /// Isometric distortion of the sample map.
     distortion: f64,
+    /// The orientation relation its fits kept (`None`: no orientation term).
+    orient: Option<Orient>,
 }
 
 impl Candidate {
@@ -167,15 +182,15 @@ pub enum PairSense {
     Directed,
 }
 
-/// The size-`k0` map fitted to the seed pairs: both ways for [`PairSense::Swap`] (a
-/// reflection is an involution), `x ↦ x′` only for [`PairSense::Directed`].
-fn fit_pairs(
+/// The seed pairs as rows at size `k0`: `(a, b)`, both `(r, k0)` row-major with
+/// `a_v C ≈ b_v`, both ways for [`PairSense::Swap`] (a reflection is an involution), `x ↦ x′`
+/// only for [`PairSense::Directed`].
+fn pair_rows(
     spec: &Spectrum,
     pairs: &[[u32; 2]],
     sense: PairSense,
     k0: usize,
-    mu: f64,
-) -> Vec<f64> {
+) -> (Vec<f64>, Vec<f64>) {
     let (n, phi) = (spec.n_verts, &spec.evecs);
     let (src, dst): (Vec<u32>, Vec<u32>) = match sense {
         PairSense::Swap => (
@@ -184,9 +199,48 @@ fn fit_pairs(
         ),
         PairSense::Directed => pairs.iter().map(|p| (p[0], p[1])).unzip(),
     };
-    let a = gather_rows(phi, n, k0, Some(&src));
-    let b = gather_rows(phi, n, k0, Some(&dst));
-    fit_rows(&a, &b, &vec![1.0; src.len()], &spec.evals[..k0], k0, mu)
+    (
+        gather_rows(phi, n, k0, Some(&src)),
+        gather_rows(phi, n, k0, Some(&dst)),
+    )
+}
+
+/// The size-`k0` map fitted to the seed pairs ([`pair_rows`]), with the orientation term
+/// when `orient` (operators, weight, relation) is given.
+fn fit_pairs(
+    spec: &Spectrum,
+    pairs: &[[u32; 2]],
+    sense: PairSense,
+    k0: usize,
+    mu: f64,
+    orient: Option<(&OrientationOps, f64, Orient)>,
+) -> Vec<f64> {
+    let (a, b) = pair_rows(spec, pairs, sense, k0);
+    let w = vec![1.0; a.len() / k0];
+    match orient.filter(|o| k0 <= o.0.k) {
+        Some((ops, weight, o)) => {
+            fit_oriented(&a, &b, &w, &spec.evals[..k0], k0, mu, ops, weight, o)
+        }
+        None => fit_rows(&a, &b, &w, &spec.evals[..k0], k0, mu),
+    }
+}
+
+/// The orientation relation the term enforces on the run from start `k0`: a directed seed
+/// is a rotation's ([`Orient::Keeps`]); for a swap (a reflection's pairs, or a half turn's),
+/// the relation the plain fit of the pairs at `k0` satisfies better. Each start decides for
+/// itself, so the starts can differ, and the selection compares them.
+fn start_orientation(
+    spec: &Spectrum,
+    pairs: &[[u32; 2]],
+    sense: PairSense,
+    k0: usize,
+    mu: f64,
+    ops: &OrientationOps,
+) -> Orient {
+    match sense {
+        PairSense::Directed => Orient::Keeps,
+        PairSense::Swap => closer_sense(ops, &fit_pairs(spec, pairs, sense, k0, mu, None), k0),
+    }
 }
 
 /// ZoomOut on `samples` (which hold the pairs' vertices) from `c` of size `k0` up to `k_end`,
@@ -202,6 +256,7 @@ fn zoomout_on_samples(
     k0: usize,
     k_end: usize,
     step: usize,
+    orient: Option<(&OrientationOps, f64, Orient)>,
 ) -> Candidate {
     let (n, phi) = (spec.n_verts, &spec.evecs);
     let kf = k_end;
@@ -219,7 +274,12 @@ fn zoomout_on_samples(
         xs = gather_rows(phi, n, k2, Some(samples));
         let images: Vec<u32> = t_s.iter().map(|&i| samples[i as usize]).collect();
         let b = gather_rows(phi, n, k2, Some(&images));
-        c = fit_rows(&xs, &b, &ones, &spec.evals[..k2], k2, 0.0);
+        c = match orient.filter(|o| k2 <= o.0.k) {
+            Some((ops, weight, o)) => {
+                fit_oriented(&xs, &b, &ones, &spec.evals[..k2], k2, 0.0, ops, weight, o)
+            }
+            None => fit_rows(&xs, &b, &ones, &spec.evals[..k2], k2, 0.0),
+        };
         k = k2;
     }
     let image = |v: u32| {
@@ -254,6 +314,7 @@ fn zoomout_on_samples(
         t_s,
         violation,
         distortion: distortion(emb, &probe, &probe_img),
+        orient: orient.map(|o| o.2),
     }
 }
 
@@ -318,12 +379,14 @@ pub fn global_map(
     pairs: &[[u32; 2]],
     opts: &ZoomOutOptions,
 ) -> DenseMap {
-    dense_map(mesh, spec, emb, mass, pairs, PairSense::Swap, opts)
+    dense_map(mesh, spec, emb, mass, pairs, PairSense::Swap, None, opts)
 }
 
 /// The dense map seeded by `pairs` read as `sense` says. A [`PairSense::Directed`] seed is a
 /// rotation's: no reflection is preferred to it (`prefer_reflection`) and its fits are
-/// projected on the orthogonal matrices, never the involutions.
+/// projected on the orthogonal matrices, never the involutions. `orient` holds the
+/// orientation operators at `k_final` or more (`orient.rs`), used when `opts.orient > 0`.
+#[allow(clippy::too_many_arguments)]
 pub fn dense_map(
     mesh: &Mesh,
     spec: &Spectrum,
@@ -331,6 +394,7 @@ pub fn dense_map(
     mass: &[f64],
     pairs: &[[u32; 2]],
     sense: PairSense,
+    orient: Option<&OrientationOps>,
     opts: &ZoomOutOptions,
 ) -> DenseMap {
     let directed = sense == PairSense::Directed;
@@ -356,12 +420,17 @@ pub fn dense_map(
         starts.push(kf.min(8));
     }
     let k_sel = opts.select_at.clamp(1, kf);
+    let ops = orient.filter(|o| opts.orient > 0.0 && kf <= o.k);
     let t0 = std::time::Instant::now();
     // The starts are independent runs: in parallel (each result depends on its start only).
     let runs: Vec<Candidate> = starts
         .par_iter()
         .map(|&k0| {
-            let c0 = fit_pairs(spec, pairs, sense, k0, opts.mu);
+            let term = ops.map(|t| {
+                let o = start_orientation(spec, pairs, sense, k0, opts.mu, t);
+                (t, opts.orient, o)
+            });
+            let c0 = fit_pairs(spec, pairs, sense, k0, opts.mu, term);
             zoomout_on_samples(
                 spec,
                 emb,
@@ -372,6 +441,7 @@ pub fn dense_map(
                 k0,
                 k_sel.max(k0),
                 step,
+                term,
             )
         })
         .collect();
@@ -426,8 +496,15 @@ pub fn dense_map(
     let t0 = std::time::Instant::now();
     let chosen = runs.into_iter().nth(best).expect("one candidate at least");
     let k_chosen = k_sel.max(starts[best]);
+    let term = ops.zip(chosen.orient).map(|(t, o)| (t, opts.orient, o));
+    if let Some((t, weight, o)) = term {
+        notes.push(format!(
+            "orientation term {weight} ({o:?}): residual {:.3} at size {k_chosen}",
+            orientation_residual(t, &chosen.c, k_chosen.min(t.k), o)
+        ));
+    }
     let Candidate { c, t_s, .. } = zoomout_on_samples(
-        spec, emb, &samples, pairs, sense, chosen.c, k_chosen, kf, step,
+        spec, emb, &samples, pairs, sense, chosen.c, k_chosen, kf, step, term,
     );
     tracing::debug!(
         seconds = t0.elapsed().as_secs_f64(),
