@@ -339,36 +339,40 @@ mod tests {
         }
     }
 
+    /// The residuals of a shape's known map `map` in both relations, and the closer one.
+    fn relations(mesh: &Mesh, map: &[u32]) -> (f64, f64, Orient) {
+        let spec = spectrum(mesh);
+        let ops = orientation_ops(mesh, &spec, K);
+        let c = pullback(mesh, &spec, map);
+        (
+            orientation_residual(&ops, &c, K, Orient::Reverses),
+            orientation_residual(&ops, &c, K, Orient::Keeps),
+            closer_sense(&ops, &c, K),
+        )
+    }
+
     #[test]
     fn a_mirror_anticommutes_and_a_turn_commutes() {
         let c = creature(0.05);
-        let spec = spectrum(&c.mesh);
-        let ops = orientation_ops(&c.mesh, &spec, K);
-        let mirror = pullback(&c.mesh, &spec, &c.mirror);
-        let rev = orientation_residual(&ops, &mirror, K, Orient::Reverses);
-        let keep = orientation_residual(&ops, &mirror, K, Orient::Keeps);
+        let (rev, keep, sense) = relations(&c.mesh, &c.mirror);
         assert!(
-            rev < 0.1 && keep > 0.8,
+            rev < 0.1 && keep > 0.8 && sense == Orient::Reverses,
             "mirror: reverses {rev:.3}, keeps {keep:.3}"
         );
-        assert_eq!(closer_sense(&ops, &mirror, K), Orient::Reverses);
+        let st = star(5, 0.04);
+        let (rev, keep, sense) = relations(&st.mesh, &st.turn);
+        assert!(
+            keep < 0.1 && rev > 0.8 && sense == Orient::Keeps,
+            "turn: reverses {rev:.3}, keeps {keep:.3}"
+        );
+        // The identity keeps the orientation exactly.
+        let spec = spectrum(&c.mesh);
+        let ops = orientation_ops(&c.mesh, &spec, K);
         let id: Vec<f64> = (0..K * K)
             .map(|i| f64::from(u8::from(i % (K + 1) == 0)))
             .collect();
         assert!((orientation_residual(&ops, &id, K, Orient::Reverses) - 1.0).abs() < 1e-12);
         assert!(orientation_residual(&ops, &id, K, Orient::Keeps) < 1e-12);
-
-        let st = star(5, 0.04);
-        let spec = spectrum(&st.mesh);
-        let ops = orientation_ops(&st.mesh, &spec, K);
-        let turn = pullback(&st.mesh, &spec, &st.turn);
-        let rev = orientation_residual(&ops, &turn, K, Orient::Reverses);
-        let keep = orientation_residual(&ops, &turn, K, Orient::Keeps);
-        assert!(
-            keep < 0.1 && rev > 0.8,
-            "turn: reverses {rev:.3}, keeps {keep:.3}"
-        );
-        assert_eq!(closer_sense(&ops, &turn, K), Orient::Keeps);
     }
 
     #[test]
