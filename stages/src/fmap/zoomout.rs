@@ -205,6 +205,24 @@ fn pair_rows(
     )
 }
 
+/// `C` from row pairs (`fit::fit_rows`), with the orientation term when `orient`
+/// (operators, weight, relation) is given and covers size `k`.
+#[allow(clippy::too_many_arguments)]
+fn fit(
+    a: &[f64],
+    b: &[f64],
+    w: &[f64],
+    evals: &[f64],
+    k: usize,
+    mu: f64,
+    orient: Option<(&OrientationOps, f64, Orient)>,
+) -> Vec<f64> {
+    match orient.filter(|o| k <= o.0.k) {
+        Some((ops, weight, o)) => fit_oriented(a, b, w, evals, k, mu, ops, weight, o),
+        None => fit_rows(a, b, w, evals, k, mu),
+    }
+}
+
 /// The size-`k0` map fitted to the seed pairs ([`pair_rows`]), with the orientation term
 /// when `orient` (operators, weight, relation) is given.
 fn fit_pairs(
@@ -217,12 +235,7 @@ fn fit_pairs(
 ) -> Vec<f64> {
     let (a, b) = pair_rows(spec, pairs, sense, k0);
     let w = vec![1.0; a.len() / k0];
-    match orient.filter(|o| k0 <= o.0.k) {
-        Some((ops, weight, o)) => {
-            fit_oriented(&a, &b, &w, &spec.evals[..k0], k0, mu, ops, weight, o)
-        }
-        None => fit_rows(&a, &b, &w, &spec.evals[..k0], k0, mu),
-    }
+    fit(&a, &b, &w, &spec.evals[..k0], k0, mu, orient)
 }
 
 /// The orientation relation the term enforces on the run from start `k0`: a directed seed
@@ -274,12 +287,7 @@ fn zoomout_on_samples(
         xs = gather_rows(phi, n, k2, Some(samples));
         let images: Vec<u32> = t_s.iter().map(|&i| samples[i as usize]).collect();
         let b = gather_rows(phi, n, k2, Some(&images));
-        c = match orient.filter(|o| k2 <= o.0.k) {
-            Some((ops, weight, o)) => {
-                fit_oriented(&xs, &b, &ones, &spec.evals[..k2], k2, 0.0, ops, weight, o)
-            }
-            None => fit_rows(&xs, &b, &ones, &spec.evals[..k2], k2, 0.0),
-        };
+        c = fit(&xs, &b, &ones, &spec.evals[..k2], k2, 0.0, orient);
         k = k2;
     }
     let image = |v: u32| {
@@ -370,7 +378,8 @@ pub fn euclidean_fps(mesh: &Mesh, count: usize) -> Vec<u32> {
 }
 
 /// The dense map of the symmetry that swaps each `pairs[i][0] ↔ pairs[i][1]`.
-/// `mass` `(n_verts,)` weighs the final fit.
+/// `mass` `(n_verts,)` weighs the final fit. With `opts.orient > 0` the orientation operators are
+/// built here, as the `fmap` stage builds them once per mesh.
 pub fn global_map(
     mesh: &Mesh,
     spec: &Spectrum,
@@ -379,7 +388,18 @@ pub fn global_map(
     pairs: &[[u32; 2]],
     opts: &ZoomOutOptions,
 ) -> DenseMap {
-    dense_map(mesh, spec, emb, mass, pairs, PairSense::Swap, None, opts)
+    let kf = opts.k_final.max(opts.select_at);
+    let ops = (opts.orient > 0.0).then(|| super::orient::orientation_ops(mesh, spec, kf));
+    dense_map(
+        mesh,
+        spec,
+        emb,
+        mass,
+        pairs,
+        PairSense::Swap,
+        ops.as_ref(),
+        opts,
+    )
 }
 
 /// The dense map seeded by `pairs` read as `sense` says. A [`PairSense::Directed`] seed is a
