@@ -207,20 +207,68 @@ fn tosca_noniso_5k_mean_error_under_0_020_and_no_failed_shape() {
 }
 
 #[test]
-fn shrec07_reflection_classes_per_target_and_only_teddy_162_and_ant_81_fail() {
+fn shrec07_reflection_classes_meet_the_mean_target_and_only_teddy_162_fails() {
     // Octopus (7) and table (8) have rotation orbits only: no reflection pairs to score.
     // Teddy 162 fails (65 % under 0.25), with a low confidence; 177 passes since the WKS cut
-    // is 6 (`vote.descriptor_threshold`). Ant 81 fails (81 %) with the orientation term at
-    // weight 2: its choice among the ZoomOut starts sits at the switch margin
-    // (`docs/sensitivity.md` § Orientation term); the mean was 0.0275 without the term.
+    // is 6 (`vote.descriptor_threshold`). Ant 81 passes since a torn map has the other ZoomOut
+    // starts refined (`zoomout.tear`; the mean was 0.0282 with 81 failing without it).
     Target {
         folder: "shrec07_watertight/meshes",
         meshes: 21,
         target: 0.025,
-        reached: Some(0.0282),
-        failing: &["162", "81"],
+        reached: None,
+        failing: &["162"],
     }
     .check();
+}
+
+/// SHREC'07 ant 81: the start chosen on the samples gives a dense map whose leg tips stay on
+/// themselves while the legs go to their mirrors (it tears 0.5 % of the edges); the start at
+/// `k_init` 12 does not tear, and with `zoomout.tear` on it is taken and the ant passes. With
+/// the check off the ant fails (81 % of its pairs under 0.25).
+#[test]
+fn shrec07_ant_81_passes_because_its_torn_map_gives_way_to_a_start_that_does_not_tear() {
+    let Some(data) = data_dir("shrec07 ant 81") else {
+        return;
+    };
+    let mesh = data.join("shrec07_watertight/meshes/81.off");
+    let under = |tear: &str| {
+        let out = crate::support::scratch("accuracy", &format!("ant81-tear-{tear}"));
+        succeed(
+            symflow()
+                .args(["--threads", "2", "run", "default"])
+                .arg(&mesh)
+                .arg("--out")
+                .arg(&out)
+                .args(["--no-cache", "-q", "--set"])
+                .arg(format!("fmap.zoomout=(tear: {tear})")),
+        );
+        let j = crate::support::eval_json(&out);
+        let s0 = &j["items"][0]["symmetry0"]["score"];
+        let f = s0["under"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|u| (u[0].as_f64().unwrap() - 0.25).abs() < 1e-9)
+            .unwrap()[1]
+            .as_f64()
+            .unwrap();
+        let doc: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("81").join("symmetries.json")).unwrap())
+                .unwrap();
+        let notes = doc["symmetries"][0]["notes"].to_string();
+        (f, notes)
+    };
+    let (on, notes_on) = under("0.002");
+    let (off, notes_off) = under("0.0");
+    eprintln!("ant 81 under 0.25: {on:.3} with the tear check, {off:.3} without");
+    assert!(on >= 0.99, "with the check: {on:.3} under 0.25; {notes_on}");
+    assert!(notes_on.contains("taken instead"), "{notes_on}");
+    assert!(
+        off < 0.99,
+        "without the check the ant passes too ({off:.3}): the test shows nothing"
+    );
+    assert!(!notes_off.contains("tears"), "{notes_off}");
 }
 
 #[test]

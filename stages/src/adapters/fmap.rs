@@ -9,7 +9,7 @@ use crate::vote::Votes;
 
 stage!(
     /// The `fmap` stage.
-    FmapStage(FmapOptions) = "fmap" v 14,
+    FmapStage(FmapOptions) = "fmap" v 15,
     [mesh: Mesh, spectrum: Spectrum, embedding: Embedding, votes: Votes] -> symmetries: Symmetries,
     check, compute,
     "functional map per symmetry (least squares + ZoomOut for the global one, grown regions for partial ones)"
@@ -29,6 +29,7 @@ fn check(opts: &mut FmapOptions) -> Result<(), ParamsError> {
         ("zoomout.prefer_reflection", z.prefer_reflection),
         ("zoomout.commute", z.commute),
         ("zoomout.orient", z.orient),
+        ("zoomout.tear", z.tear),
         ("partial_mu", opts.partial_mu),
         ("promote_ratio", opts.promote_ratio),
     ] {

@@ -2,6 +2,7 @@
 //! its dense vertex map.
 
 mod arms;
+mod dense;
 mod extrinsic;
 mod fit;
 mod nn;
@@ -10,6 +11,7 @@ mod orientation;
 mod partial;
 pub(crate) mod rotations;
 mod symmetries;
+mod tear;
 mod zoomout;
 
 pub use arms::{arm_cycle, seed_distortion, turn_pairs, ArmCycle};
@@ -28,4 +30,5 @@ pub use rotations::{compose, return_error, rotation_order};
 pub use symmetries::{
     symmetry_maps, vertex_areas, FmapOptions, Origin, Symmetries, SymmetryKind, SymmetryMap,
 };
+pub use tear::{torn_fraction, TEAR_LENGTH};
 pub use zoomout::{dense_map, euclidean_fps, global_map, DenseMap, PairSense, ZoomOutOptions};

@@ -14,16 +14,15 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::fit::{
-    apply_rows, apply_rows_f32, fit_rows, nearest_involution, nearest_orthogonal, RowFitter,
-};
-use super::nn::{descend_f32, gather_rows, nearest_rows};
-use super::orient::{closer_sense, fit_oriented, orientation_residual, Orient, OrientationOps};
+use super::dense::{refine, Refine};
+use super::fit::{apply_rows, fit_rows};
+use super::nn::{gather_rows, nearest_rows};
+use super::orient::{closer_sense, fit_oriented, Orient, OrientationOps};
 use super::orientation::{reversed_fraction, sample_triangles, vertex_normals};
 use super::partial::{distortion, probes};
+use super::tear::{torn_fraction, TEAR_LENGTH};
 use crate::bdm::Embedding;
 use crate::eigs::Spectrum;
-use crate::geodesic::EdgeGraph;
 use crate::mesh::Mesh;
 
 /// ZoomOut parameters (sizes count the constant eigenfunction).
@@ -92,6 +91,15 @@ pub struct ZoomOutOptions {
     /// term): the non-isometric and human datasets gain at every weight of 1 or more, SHREC'07
     /// is where the weight matters.
     pub orient: f64,
+    /// When the chosen start's dense map tears more than this fraction of the mesh edges
+    /// (`tear.rs`: an edge whose two images lie farther apart than `TEAR_LENGTH` of the
+    /// bounding-box diagonal), the other starts are refined too and the map that tears least is
+    /// kept, if it tears less than [`TEAR_GAIN`] of the chosen one's (0: off). A continuous
+    /// map does not tear; the shapes whose map tore were thin-limbed (a SHREC'07 ant's leg
+    /// tips mapped to themselves while the legs went to their mirrors). 0.002: the human
+    /// datasets' maps tear at most 0.0009 (FAUST, SCAPE), so they never pay for the extra
+    /// runs; 0.001 and 0.004 (×0.5, ×2) keep the same maps (`docs/sensitivity.md` § Tears).
+    pub tear: f64,
 }
 
 impl Default for ZoomOutOptions {
@@ -111,6 +119,7 @@ impl Default for ZoomOutOptions {
             prefer_reflection: 2.0,
             commute: 100.0,
             orient: 2.0,
+            tear: 0.002,
         }
     }
 }
@@ -119,15 +128,21 @@ impl Default for ZoomOutOptions {
 /// fraction of the sample triangles, and *reverses* it above [`REVERSES`]. The measure is
 /// noisy on thin parts (on a SHREC'07 ant the correct run reversed 0.22 and a wrong one
 /// 0.52; on a fish the correct one 0.35), hence the wide margin between the two.
-const KEEPS: f64 = 0.3;
+pub(super) const KEEPS: f64 = 0.3;
 /// See [`KEEPS`].
 const REVERSES: f64 = 0.7;
+
+/// A refined alternative start replaces a torn map (`ZoomOutOptions::tear`) when it tears
+/// less than this fraction of that map's edges: half, a clear gain. From 0.25 to 0.6 the same
+/// maps are kept on the shared data; at 0.75 two more SHREC'07 maps change, whose ratios (0.66,
+/// 0.73) sit within 0.1 of the bound (`docs/sensitivity.md` § Tears).
+const TEAR_GAIN: f64 = 0.5;
 
 /// `sizes`, each clamped to `lo..=hi`, without the repeats the clamping makes: a run of
 /// equal sizes is kept as one, or two when the list itself ended on a repeated size (one
 /// more iteration at the final size). A spectrum of 50 eigenpairs then runs two iterations
 /// at 50, not one per listed size.
-fn clamped_sizes(sizes: &[usize], lo: usize, hi: usize) -> Vec<usize> {
+pub(super) fn clamped_sizes(sizes: &[usize], lo: usize, hi: usize) -> Vec<usize> {
     let mut out: Vec<usize> = sizes.iter().map(|&k| k.clamp(lo, hi.max(lo))).collect();
     let repeat_last = sizes.len() >= 2 && sizes[sizes.len() - 1] == sizes[sizes.len() - 2];
     out.dedup();
@@ -152,17 +167,17 @@ pub struct DenseMap {
 }
 
 /// One ZoomOut run on the samples, with what the selection compares.
-struct Candidate {
+pub(super) struct Candidate {
     /// `C` at `k_final`.
-    c: Vec<f64>,
+    pub c: Vec<f64>,
     /// The samples' images (indices into the samples).
-    t_s: Vec<u32>,
+    pub t_s: Vec<u32>,
     /// Mean biharmonic distance / diameter from `T(x)` to the voted partner `x′`.
     violation: f64,
     /// Isometric distortion of the sample map.
     distortion: f64,
     /// The orientation relation its fits kept (`None`: no orientation term).
-    orient: Option<Orient>,
+    pub orient: Option<Orient>,
 }
 
 impl Candidate {
@@ -259,7 +274,7 @@ fn start_orientation(
 /// ZoomOut on `samples` (which hold the pairs' vertices) from `c` of size `k0` up to `k_end`,
 /// and the selection criteria of its map.
 #[allow(clippy::too_many_arguments)]
-fn zoomout_on_samples(
+pub(super) fn zoomout_on_samples(
     spec: &Spectrum,
     emb: &Embedding,
     samples: &[u32],
@@ -419,7 +434,6 @@ pub fn dense_map(
 ) -> DenseMap {
     let directed = sense == PairSense::Directed;
     let n = spec.n_verts;
-    let phi = &spec.evecs;
     let kf = opts.k_final.clamp(1, spec.k);
     let step = opts.step.max(1);
     let mut notes = Vec::new();
@@ -473,13 +487,16 @@ pub fn dense_map(
             best = i;
         }
     }
+    // The runs' reversed fractions, when a reflection may be preferred.
+    let mut reversed: Option<Vec<f64>> = None;
     if opts.prefer_reflection > 0.0 && runs.len() > 1 && !directed {
         let normals = vertex_normals(mesh);
         let tri = sample_triangles(mesh, &samples);
-        let reversed: Vec<f64> = runs
+        let rev: Vec<f64> = runs
             .iter()
             .map(|r| reversed_fraction(mesh, &normals, &samples, &tri, &r.t_s))
             .collect();
+        let reversed = reversed.insert(rev);
         if reversed[best] < KEEPS {
             let alternative = (0..runs.len())
                 .filter(|&i| {
@@ -513,167 +530,135 @@ pub fn dense_map(
         seconds = t0.elapsed().as_secs_f64(),
         "zoomout selection runs"
     );
-    let t0 = std::time::Instant::now();
-    let chosen = runs.into_iter().nth(best).expect("one candidate at least");
-    let k_chosen = k_sel.max(starts[best]);
-    let term = ops.zip(chosen.orient).map(|(t, o)| (t, opts.orient, o));
-    if let Some((t, weight, o)) = term {
-        notes.push(format!(
-            "orientation term {weight} ({o:?}): residual {:.3} at size {k_chosen}",
-            orientation_residual(t, &chosen.c, k_chosen.min(t.k), o)
-        ));
-    }
-    let Candidate { c, t_s, .. } = zoomout_on_samples(
-        spec, emb, &samples, pairs, sense, chosen.c, k_chosen, kf, step, term,
-    );
-    tracing::debug!(
-        seconds = t0.elapsed().as_secs_f64(),
-        "zoomout to k_final on samples"
-    );
-    // A map that keeps the orientation is a rotation, an involution only if a half turn:
-    // the projection on involutions is for reflections.
-    let involution = opts.orthogonal && opts.involution && !directed && {
-        let normals = vertex_normals(mesh);
-        let tri = sample_triangles(mesh, &samples);
-        let r = reversed_fraction(mesh, &normals, &samples, &tri, &t_s);
-        if r < KEEPS {
-            notes.push(format!(
-                "the sample map keeps the orientation (reverses {r:.2} of the sample \
-                 triangles): a rotation, so C is projected on the orthogonal matrices, not \
-                 the involutions"
-            ));
-        }
-        r >= KEEPS
+    let mut runs: Vec<Option<Candidate>> = runs.into_iter().map(Some).collect();
+    let chosen = runs[best].take().expect("one candidate at least");
+    let chosen_t_s = chosen.t_s.clone();
+    let ctx = Refine {
+        mesh,
+        spec,
+        emb,
+        mass,
+        samples: &samples,
+        pairs,
+        sense,
+        ops,
+        opts,
     };
-    let t0 = std::time::Instant::now();
-    let x_all = gather_rows(phi, n, kf, None);
-    let graph = EdgeGraph::new(mesh);
-    let mut map: Vec<u32> = if n <= opts.exact_max {
-        notes.push("exact final search".into());
-        nearest_rows(&apply_rows(&x_all, &c, kf), &x_all, kf)
+    let out = refine(&ctx, chosen, k_sel.max(starts[best]), &mut notes);
+    let mut out = if opts.tear > 0.0 {
+        let others = Others {
+            runs,
+            starts: &starts,
+            chosen: best,
+            chosen_t_s: &chosen_t_s,
+            reversed: reversed.as_deref(),
+            k_sel,
+        };
+        least_torn(&ctx, out, others, &mut notes)
     } else {
-        notes.push("final search by greedy descent from sample images".into());
-        let label = graph.voronoi(&samples);
-        // In single precision, as the dense iterations below (see `descend_f32`).
-        let x32 = to_f32(&x_all);
-        let y = apply_rows_f32(&x32, &to_f32(&c), kf);
-        (0..n)
-            .into_par_iter()
-            .map(|v| {
-                let starts: Vec<u32> = std::iter::once(v as u32)
-                    .chain(graph.neighbours(v).iter().map(|&(w, _)| w))
-                    .filter_map(|w| {
-                        let l = label[w as usize];
-                        (l != u32::MAX).then(|| samples[t_s[l as usize] as usize])
-                    })
-                    .collect();
-                descend_f32(&graph, &x32, kf, &y[v * kf..(v + 1) * kf], &dedup(starts))
-            })
-            .collect()
+        out
     };
-    tracing::debug!(seconds = t0.elapsed().as_secs_f64(), "zoomout final search");
-    let t0 = std::time::Instant::now();
-    drop(x_all);
-    // Dense iterations at the sizes of `dense_sizes`: the map moves by a few edges at most per
-    // iteration, so each search is a greedy descent from the previous images of the vertex
-    // and of its neighbours. `C` is fitted once at the largest size; a smaller size takes its
-    // leading block, which is the smaller fit itself (`ΦᵀMΦ = I`: the normal equations are
-    // diagonal when the weights are the lumped mass the eigenvectors are orthonormal in).
-    let sizes = clamped_sizes(&opts.dense_sizes, kf, spec.k);
-    let kr = sizes.iter().copied().max().unwrap_or(kf);
-    let x_r = gather_rows(phi, n, kr, None);
-    let fitter = RowFitter::new(&x_r, mass, kr);
-    // The searches' copy of the basis, in single precision (see `descend_f32`).
-    let x32_r = to_f32(&x_r);
-    for &k in &sizes {
-        let mut c = leading_block(&fitter.fit(take_rows(&x_r, kr, &map)), kr, k);
-        if opts.commute > 0.0 {
-            let lk = spec.evals[k - 1].abs().max(f64::MIN_POSITIVE);
-            for j in 0..k {
-                for i in 0..k {
-                    let d = (spec.evals[i] - spec.evals[j]) / lk;
-                    c[j * k + i] /= 1.0 + opts.commute * d * d;
-                }
-            }
+    out.notes = notes;
+    out
+}
+
+/// The selection runs not refined yet, for [`least_torn`].
+struct Others<'a> {
+    /// The selection runs; the chosen one's slot is empty.
+    runs: Vec<Option<Candidate>>,
+    /// Their `k_init` sizes.
+    starts: &'a [usize],
+    /// Index of the chosen run.
+    chosen: usize,
+    /// The chosen run's samples' map.
+    chosen_t_s: &'a [u32],
+    /// The runs' reversed fractions of the sample triangles, when measured.
+    reversed: Option<&'a [f64]>,
+    /// Size at which the runs were compared.
+    k_sel: usize,
+}
+
+/// `out` (the chosen start's dense map), or the map of another start that tears less than
+/// [`TEAR_GAIN`] of it, when `out` tears more than `zoomout.tear` of the edges (`tear.rs`).
+/// Each other start whose samples' map differs is refined in turn (a reflection's only by
+/// starts that reverse the orientation too); the least torn map is kept. What was done is
+/// appended to `notes`.
+fn least_torn(
+    ctx: &Refine<'_>,
+    mut out: DenseMap,
+    others: Others<'_>,
+    notes: &mut Vec<String>,
+) -> DenseMap {
+    let torn = torn_fraction(ctx.mesh, &out.map, TEAR_LENGTH);
+    if torn <= ctx.opts.tear {
+        return out;
+    }
+    let Others {
+        runs,
+        starts,
+        chosen,
+        chosen_t_s,
+        reversed,
+        k_sel,
+    } = others;
+    let mut kept = torn;
+    let mut tried = Vec::new();
+    for (i, r) in runs.into_iter().enumerate() {
+        let Some(r) = r else { continue };
+        let reflection_kept = reversed.is_none_or(|k| k[i] > REVERSES || k[chosen] <= REVERSES);
+        if r.t_s == chosen_t_s || !reflection_kept {
+            continue;
         }
-        if involution {
-            c = nearest_involution(&c, k);
-        } else if opts.orthogonal {
-            c = nearest_orthogonal(&c, k);
+        let mut alt_notes = Vec::new();
+        let alt = refine(ctx, r, k_sel.max(starts[i]), &mut alt_notes);
+        let t = torn_fraction(ctx.mesh, &alt.map, TEAR_LENGTH);
+        tried.push(format!("k_init {} tears {t:.4}", starts[i]));
+        if t < TEAR_GAIN * kept {
+            kept = t;
+            out = alt;
+            notes.push(format!(
+                "k_init {} taken instead: its map tears {t:.4}",
+                starts[i]
+            ));
+            notes.extend(alt_notes);
         }
-        let x32_k = (k < kr).then(|| leading_cols(&x32_r, kr, k));
-        let x32 = x32_k.as_deref().unwrap_or(&x32_r);
-        let y = apply_rows_f32(x32, &to_f32(&c), k);
-        let prev = map;
-        map = (0..n)
-            .into_par_iter()
-            .map(|v| {
-                let starts: Vec<u32> = std::iter::once(prev[v])
-                    .chain(graph.neighbours(v).iter().map(|&(w, _)| prev[w as usize]))
-                    .collect();
-                descend_f32(&graph, x32, k, &y[v * k..(v + 1) * k], &dedup(starts))
-            })
-            .collect();
     }
     notes.push(format!(
-        "dense iterations at sizes {sizes:?}{}{}",
-        match (involution, opts.orthogonal) {
-            (true, _) => ", C projected on the orthogonal involutions",
-            (false, true) => ", C orthogonalized",
-            (false, false) => "",
-        },
-        if opts.commute > 0.0 {
-            format!(", Laplacian-commutativity damping {}", opts.commute)
+        "the map tears {torn:.4} of the edges (above tear {}): {}; kept the one that tears {kept:.4}",
+        ctx.opts.tear,
+        if tried.is_empty() {
+            "no other start to refine".to_string()
         } else {
-            String::new()
+            format!("other starts refined ({})", tried.join(", "))
         }
     ));
-    tracing::debug!(
-        seconds = t0.elapsed().as_secs_f64(),
-        "zoomout dense iterations"
-    );
-    let fixed = map
-        .iter()
-        .enumerate()
-        .filter(|&(v, &t)| v as u32 == t)
-        .count();
-    if fixed * 2 > n {
-        notes.push(format!(
-            "warning: the map fixes {fixed} of {n} vertices (near identity)"
-        ));
-    }
-    let fmap = fitter.fit(take_rows(&x_r, kr, &map));
-    DenseMap {
-        map,
-        fmap,
-        k: kr,
-        notes,
-    }
+    tracing::info!(torn, kept, "a torn map: other ZoomOut starts refined");
+    out
 }
 
 /// `v` sorted without repeats.
-fn dedup(mut v: Vec<u32>) -> Vec<u32> {
+pub(super) fn dedup(mut v: Vec<u32>) -> Vec<u32> {
     v.sort_unstable();
     v.dedup();
     v
 }
 
 /// The leading `(k, k)` block of `c` (`(kr, kr)`, column-major).
-fn leading_block(c: &[f64], kr: usize, k: usize) -> Vec<f64> {
+pub(super) fn leading_block(c: &[f64], kr: usize, k: usize) -> Vec<f64> {
     (0..k)
         .flat_map(|j| c[j * kr..j * kr + k].iter().copied())
         .collect()
 }
 
 /// `x` in single precision.
-fn to_f32(x: &[f64]) -> Vec<f32> {
+pub(super) fn to_f32(x: &[f64]) -> Vec<f32> {
     x.iter().map(|&v| v as f32).collect()
 }
 
 /// Rows `rows` of the row-major `(·, d)` buffer `x`, `(rows.len(), d)` row-major: the
 /// row-major counterpart of [`gather_rows`] (contiguous reads, where gathering rows of the
 /// column-major `Φ` reads one cache line per entry).
-fn take_rows(x: &[f64], d: usize, rows: &[u32]) -> Vec<f64> {
+pub(super) fn take_rows(x: &[f64], d: usize, rows: &[u32]) -> Vec<f64> {
     let mut out = vec![0.0; rows.len() * d];
     out.par_chunks_mut(d)
         .zip(rows.par_iter())
@@ -684,7 +669,7 @@ fn take_rows(x: &[f64], d: usize, rows: &[u32]) -> Vec<f64> {
 }
 
 /// The first `k` columns of the row-major `(·, d)` buffer `x`, row-major.
-fn leading_cols<T: Copy>(x: &[T], d: usize, k: usize) -> Vec<T> {
+pub(super) fn leading_cols<T: Copy>(x: &[T], d: usize, k: usize) -> Vec<T> {
     x.chunks(d)
         .flat_map(|row| row[..k].iter().copied())
         .collect()
