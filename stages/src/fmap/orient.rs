@@ -384,15 +384,7 @@ mod tests {
         let spec = spectrum(&c.mesh);
         let ops = orientation_ops(&c.mesh, &spec, K);
         let n = spec.n_verts;
-        let bad: Vec<u32> = (0..n)
-            .map(|v| {
-                if c.mesh.positions[v][2] > 0.0 {
-                    v as u32
-                } else {
-                    c.mirror[v]
-                }
-            })
-            .collect();
+        let bad = c.half_mirror();
         let rows: Vec<u32> = (0..n as u32).collect();
         let images: Vec<u32> = rows.iter().map(|&v| bad[v as usize]).collect();
         let a = gather_rows(&spec.evecs, n, K, Some(&rows));

@@ -72,15 +72,7 @@ mod tests {
         // The mirror on the back (z < 0), the identity on the front: the seam between the
         // two branches tears, wherever the creature is wide enough for the two images of a
         // seam edge to lie apart.
-        let half: Vec<u32> = (0..n)
-            .map(|v| {
-                if c.mesh.positions[v][2] > 0.0 {
-                    v as u32
-                } else {
-                    c.mirror[v]
-                }
-            })
-            .collect();
+        let half = c.half_mirror();
         let torn = torn_fraction(&c.mesh, &half, TEAR_LENGTH);
         assert!(
             torn > 10.0 * mirror.max(1e-4),

@@ -49,6 +49,23 @@ pub struct Creature {
     pub partial: Vec<PartialMap>,
 }
 
+impl Creature {
+    /// A known *wrong* self-map, for tests of what judges a map: the mirror on the back half
+    /// (z ≤ 0), the identity on the front (z > 0). It reverses the orientation on the back
+    /// only and tears along the seam between the halves.
+    pub fn half_mirror(&self) -> Vec<u32> {
+        (0..self.mesh.n_verts())
+            .map(|v| {
+                if self.mesh.positions[v][2] > 0.0 {
+                    v as u32
+                } else {
+                    self.mirror[v]
+                }
+            })
+            .collect()
+    }
+}
+
 fn smin(a: f64, b: f64, k: f64) -> f64 {
     let h = (k - (a - b).abs()).max(0.0) / k;
     a.min(b) - h * h * k * 0.25
