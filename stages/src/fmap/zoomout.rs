@@ -33,10 +33,12 @@ pub struct ZoomOutOptions {
     /// the run whose map best keeps the voted pairs (biharmonic distance from `T(x)` to `x′`)
     /// and distances (distortion), both over the diameter, is refined on every vertex.
     pub k_init: Vec<usize>,
-    /// Relative score gain a larger `k_init` needs to replace a smaller one.
+    /// Relative score gain a larger `k_init` needs to replace a smaller one. 0.25: at 0.125
+    /// or less FAUST and SCAPE shapes take a larger start that scores better on the samples
+    /// and maps worse (`docs/sensitivity.md` § ZoomOut's start selection).
     pub switch_margin: f64,
     /// Size at which the runs from the `k_init` starts are compared; only the chosen one
-    /// goes on to `k_final`.
+    /// goes on to `k_final`, unless its dense map tears (`tear`).
     pub select_at: usize,
     /// Final size (clamped to the spectrum).
     pub k_final: usize,
