@@ -21,17 +21,23 @@ use crate::mesh::Mesh;
 /// What every refinement of one seed shares.
 #[derive(Clone, Copy)]
 pub(super) struct Refine<'a> {
+    /// The mesh (positions for the orientation tests and the tears, edges for the searches).
     pub mesh: &'a Mesh,
+    /// Its spectrum: `evecs` `(n_verts, k)` column-major, M-orthonormal.
     pub spec: &'a Spectrum,
+    /// Biharmonic embedding, for the samples' selection criteria.
     pub emb: &'a Embedding,
     /// Lumped vertex areas, `(n_verts,)`: the dense fits' weights.
     pub mass: &'a [f64],
-    /// The iterations' samples, sorted vertex indices.
+    /// The iterations' samples, sorted vertex indices (the seed pairs' vertices among them).
     pub samples: &'a [u32],
+    /// The seed pairs `[x, x′]`, read as `sense` says.
     pub pairs: &'a [[u32; 2]],
+    /// Swap (a reflection's pairs) or directed (a turn's).
     pub sense: PairSense,
-    /// Orientation operators when the term is on (`opts.orient > 0`).
+    /// Orientation operators at `k_final` or more, when the term is on (`opts.orient > 0`).
     pub ops: Option<&'a OrientationOps>,
+    /// ZoomOut's parameters.
     pub opts: &'a ZoomOutOptions,
 }
 
