@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use super::fit::{apply_rows, apply_rows_f32, nearest_involution, nearest_orthogonal, RowFitter};
 use super::nn::{descend_f32, gather_rows, nearest_rows};
 use super::orient::{orientation_residual, OrientationOps};
-use super::orientation::{reversed_fraction, sample_triangles, vertex_normals};
+use super::orientation::reversed_fraction;
 use super::zoomout::{
     clamped_sizes, dedup, leading_block, leading_cols, take_rows, to_f32, zoomout_on_samples,
     Candidate, DenseMap, PairSense, ZoomOutOptions, KEEPS,
@@ -31,6 +31,11 @@ pub(super) struct Refine<'a> {
     pub mass: &'a [f64],
     /// The iterations' samples, sorted vertex indices (the seed pairs' vertices among them).
     pub samples: &'a [u32],
+    /// Area-weighted vertex normals `(n_verts,)` and the samples' triangles
+    /// (`orientation::sample_triangles`), for a reflection's seeds (`None` for a turn's).
+    pub triangles: Option<(&'a [[f64; 3]], &'a [Option<[u32; 2]>])>,
+    /// The mesh's edge graph, for the greedy searches.
+    pub graph: &'a EdgeGraph,
     /// The seed pairs `[x, x′]`, read as `sense` says.
     pub pairs: &'a [[u32; 2]],
     /// Swap (a reflection's pairs) or directed (a turn's).
@@ -55,6 +60,8 @@ pub(super) fn refine(
         emb,
         mass,
         samples,
+        triangles,
+        graph,
         pairs,
         sense,
         ops,
@@ -83,9 +90,8 @@ pub(super) fn refine(
     // A map that keeps the orientation is a rotation, an involution only if a half turn:
     // the projection on involutions is for reflections.
     let involution = opts.orthogonal && opts.involution && !directed && {
-        let normals = vertex_normals(mesh);
-        let tri = sample_triangles(mesh, samples);
-        let r = reversed_fraction(mesh, &normals, samples, &tri, &t_s);
+        let (normals, tri) = triangles.expect("a reflection's seeds have the orientation tests");
+        let r = reversed_fraction(mesh, normals, samples, tri, &t_s);
         if r < KEEPS {
             notes.push(format!(
                 "the sample map keeps the orientation (reverses {r:.2} of the sample \
@@ -97,7 +103,6 @@ pub(super) fn refine(
     };
     let t0 = std::time::Instant::now();
     let x_all = gather_rows(phi, n, kf, None);
-    let graph = EdgeGraph::new(mesh);
     let mut map: Vec<u32> = if n <= opts.exact_max {
         notes.push("exact final search".into());
         nearest_rows(&apply_rows(&x_all, &c, kf), &x_all, kf)

@@ -23,6 +23,7 @@ use super::partial::{distortion, probes};
 use super::tear::{torn_fraction, TEAR_LENGTH};
 use crate::bdm::Embedding;
 use crate::eigs::Spectrum;
+use crate::geodesic::EdgeGraph;
 use crate::mesh::Mesh;
 
 /// ZoomOut parameters (sizes count the constant eigenfunction).
@@ -489,14 +490,18 @@ pub fn dense_map(
             best = i;
         }
     }
+    // The orientation tests' vertex normals and sample triangles, for a reflection's seeds
+    // (a directed seed is a turn: nothing to prefer, no involution to test for).
+    let triangles = (!directed).then(|| (vertex_normals(mesh), sample_triangles(mesh, &samples)));
     // The runs' reversed fractions, when a reflection may be preferred.
     let mut reversed: Option<Vec<f64>> = None;
-    if opts.prefer_reflection > 0.0 && runs.len() > 1 && !directed {
-        let normals = vertex_normals(mesh);
-        let tri = sample_triangles(mesh, &samples);
+    if let Some((normals, tri)) = triangles
+        .as_ref()
+        .filter(|_| opts.prefer_reflection > 0.0 && runs.len() > 1)
+    {
         let rev: Vec<f64> = runs
             .iter()
-            .map(|r| reversed_fraction(mesh, &normals, &samples, &tri, &r.t_s))
+            .map(|r| reversed_fraction(mesh, normals, &samples, tri, &r.t_s))
             .collect();
         let reversed = reversed.insert(rev);
         if reversed[best] < KEEPS {
@@ -541,6 +546,10 @@ pub fn dense_map(
         emb,
         mass,
         samples: &samples,
+        triangles: triangles
+            .as_ref()
+            .map(|(n, t)| (n.as_slice(), t.as_slice())),
+        graph: &EdgeGraph::new(mesh),
         pairs,
         sense,
         ops,
