@@ -18,6 +18,9 @@ use crate::eigs::Spectrum;
 use crate::geodesic::EdgeGraph;
 use crate::mesh::Mesh;
 
+/// Vertex normals `(n_verts,)` and the samples' triangles, for `orientation::reversed_fraction`.
+pub(super) type OrientationTests<'a> = (&'a [[f64; 3]], &'a [Option<[u32; 2]>]);
+
 /// What every refinement of one seed shares.
 #[derive(Clone, Copy)]
 pub(super) struct Refine<'a> {
@@ -33,7 +36,7 @@ pub(super) struct Refine<'a> {
     pub samples: &'a [u32],
     /// Area-weighted vertex normals `(n_verts,)` and the samples' triangles
     /// (`orientation::sample_triangles`), for a reflection's seeds (`None` for a turn's).
-    pub triangles: Option<(&'a [[f64; 3]], &'a [Option<[u32; 2]>])>,
+    pub triangles: Option<OrientationTests<'a>>,
     /// The mesh's edge graph, for the greedy searches.
     pub graph: &'a EdgeGraph,
     /// The seed pairs `[x, x′]`, read as `sense` says.
@@ -122,7 +125,7 @@ pub(super) fn refine(
                         (l != u32::MAX).then(|| samples[t_s[l as usize] as usize])
                     })
                     .collect();
-                descend_f32(&graph, &x32, kf, &y[v * kf..(v + 1) * kf], &dedup(starts))
+                descend_f32(graph, &x32, kf, &y[v * kf..(v + 1) * kf], &dedup(starts))
             })
             .collect()
     };
@@ -166,7 +169,7 @@ pub(super) fn refine(
                 let starts: Vec<u32> = std::iter::once(prev[v])
                     .chain(graph.neighbours(v).iter().map(|&(w, _)| prev[w as usize]))
                     .collect();
-                descend_f32(&graph, x32, k, &y[v * k..(v + 1) * k], &dedup(starts))
+                descend_f32(graph, x32, k, &y[v * k..(v + 1) * k], &dedup(starts))
             })
             .collect();
     }
