@@ -271,6 +271,57 @@ fn shrec07_ant_81_passes_because_its_torn_map_gives_way_to_a_start_that_does_not
     assert!(!notes_off.contains("tears"), "{notes_off}");
 }
 
+/// TOSCA 5k dog5: its maps tear a little (0.3 % of the edges) wherever they start, so the other
+/// starts are checked. Those whose samples' `C` lies within `zoomout.same_start` of the chosen
+/// one's are not refined, and refining them anyway (`same_start: 0.0`) gives the same maps: the
+/// skipped work was redundant. (Skipping too much is what the ant 81 test above catches: its
+/// taken start is 0.43 away.)
+#[test]
+fn tosca_dog5_alternative_starts_that_did_not_move_are_not_refined_and_change_no_map() {
+    let Some(data) = data_dir("tosca_5k dog5") else {
+        return;
+    };
+    let mesh = data.join("tosca_5k/meshes/dog5.off");
+    let run = |same_start: &str| {
+        let out = crate::support::scratch("accuracy", &format!("dog5-same-{same_start}"));
+        succeed(
+            symflow()
+                .args(["--threads", "2", "run", "default"])
+                .arg(&mesh)
+                .arg("--out")
+                .arg(&out)
+                .args(["--no-cache", "-q", "--set"])
+                .arg(format!("fmap.zoomout=(same_start: {same_start})")),
+        );
+        let dir = out.join("dog5");
+        let doc: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("symmetries.json")).unwrap()).unwrap();
+        let syms = doc["symmetries"].as_array().unwrap().clone();
+        let maps: Vec<Vec<u8>> = syms
+            .iter()
+            .map(|s| std::fs::read(dir.join(s["map_file"].as_str().unwrap())).unwrap())
+            .collect();
+        let notes: String = syms.iter().map(|s| s["notes"].to_string()).collect();
+        (maps, notes)
+    };
+    let (skipping, notes_skipping) = run("0.1");
+    let (all, notes_all) = run("0.0");
+    let skipped = notes_skipping.matches("not refined: its C moved").count();
+    eprintln!(
+        "dog5: {skipped} starts not refined; {} refined with same_start 0",
+        notes_all.matches("refined, tears").count()
+    );
+    assert!(skipped > 0, "no start was skipped: {notes_skipping}");
+    assert!(!notes_all.contains("its C moved"), "{notes_all}");
+    assert_eq!(skipping.len(), all.len(), "as many symmetries either way");
+    for (i, (a, b)) in skipping.iter().zip(&all).enumerate() {
+        assert!(
+            a == b,
+            "symmetry {i}'s map changed when the skipped starts were refined"
+        );
+    }
+}
+
 #[test]
 fn face_sfm_dense_mirror_mean_error_under_0_001() {
     let Some(data) = data_dir("face_sfm accuracy") else {

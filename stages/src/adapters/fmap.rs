@@ -9,7 +9,7 @@ use crate::vote::Votes;
 
 stage!(
     /// The `fmap` stage.
-    FmapStage(FmapOptions) = "fmap" v 15,
+    FmapStage(FmapOptions) = "fmap" v 16,
     [mesh: Mesh, spectrum: Spectrum, embedding: Embedding, votes: Votes] -> symmetries: Symmetries,
     check, compute,
     "functional map per symmetry (least squares + ZoomOut for the global one, grown regions for partial ones)"
@@ -30,6 +30,7 @@ fn check(opts: &mut FmapOptions) -> Result<(), ParamsError> {
         ("zoomout.commute", z.commute),
         ("zoomout.orient", z.orient),
         ("zoomout.tear", z.tear),
+        ("zoomout.same_start", z.same_start),
         ("partial_mu", opts.partial_mu),
         ("promote_ratio", opts.promote_ratio),
     ] {

@@ -103,6 +103,16 @@ pub struct ZoomOutOptions {
     /// datasets' maps tear at most 0.0009 (FAUST, SCAPE), so they never pay for the extra
     /// runs; 0.001 and 0.004 (×0.5, ×2) keep the same maps (`docs/sensitivity.md` § Tears).
     pub tear: f64,
+    /// With `tear`, an alternative start is not refined when its samples' `C` (size
+    /// `select_at`) lies within this distance of the chosen start's, as `‖C_alt − C‖_F / √k`
+    /// (an orthogonal `C` has entries of size 1/√k: a root-mean-square entry change on that
+    /// scale; swapping two basis functions moves it by 2/√k, 0.33 at size 36). Such a start
+    /// converges to the same dense map (0: refine every start whose samples' map differs).
+    /// 0.1: of the 55 extra refinements on the six datasets, the 23 under 0.1 gave maps that
+    /// tore at least 0.86 of the chosen map (0.5 is needed to be taken), and the two
+    /// alternatives taken were at 0.27 and 0.43; 0.05 and 0.2 (×0.5, ×2) keep the same maps
+    /// (`docs/sensitivity.md` § Tears).
+    pub same_start: f64,
 }
 
 impl Default for ZoomOutOptions {
@@ -123,6 +133,7 @@ impl Default for ZoomOutOptions {
             commute: 100.0,
             orient: 2.0,
             tear: 0.002,
+            same_start: 0.1,
         }
     }
 }
@@ -540,6 +551,7 @@ pub fn dense_map(
     let mut runs: Vec<Option<Candidate>> = runs.into_iter().map(Some).collect();
     let chosen = runs[best].take().expect("one candidate at least");
     let chosen_t_s = chosen.t_s.clone();
+    let chosen_c = chosen.c.clone();
     let ctx = Refine {
         mesh,
         spec,
@@ -562,6 +574,7 @@ pub fn dense_map(
             starts: &starts,
             chosen: best,
             chosen_t_s: &chosen_t_s,
+            chosen_c: &chosen_c,
             reversed: reversed.as_deref(),
             k_sel,
         };
@@ -583,6 +596,8 @@ struct Others<'a> {
     chosen: usize,
     /// The chosen run's samples' map.
     chosen_t_s: &'a [u32],
+    /// The chosen run's `C` (`(k_sel, k_sel)`, column-major).
+    chosen_c: &'a [f64],
     /// The runs' reversed fractions of the sample triangles, when measured.
     reversed: Option<&'a [f64]>,
     /// Size at which the runs were compared.
@@ -591,7 +606,8 @@ struct Others<'a> {
 
 /// `out` (the chosen start's dense map), or the map of another start that tears less than
 /// [`TEAR_GAIN`] of it, when `out` tears more than `zoomout.tear` of the edges (`tear.rs`).
-/// Each other start whose samples' map differs is refined in turn (a reflection's only by
+/// Each other start whose samples' map differs, and whose `C` moved at least
+/// `zoomout.same_start` from the chosen one's, is refined in turn (a reflection's only by
 /// starts that reverse the orientation too); the least torn map is kept. What was done is
 /// appended to `notes`.
 fn least_torn(
@@ -609,6 +625,7 @@ fn least_torn(
         starts,
         chosen,
         chosen_t_s,
+        chosen_c,
         reversed,
         k_sel,
     } = others;
@@ -620,10 +637,21 @@ fn least_torn(
         if r.t_s == chosen_t_s || !reflection_kept {
             continue;
         }
+        let moved = c_distance(&r.c, chosen_c);
+        if moved < ctx.opts.same_start {
+            tried.push(format!(
+                "k_init {} not refined: its C moved {moved:.3}",
+                starts[i]
+            ));
+            continue;
+        }
         let mut alt_notes = Vec::new();
         let alt = refine(ctx, r, k_sel.max(starts[i]), &mut alt_notes);
         let t = torn_fraction(ctx.mesh, &alt.map, TEAR_LENGTH);
-        tried.push(format!("k_init {} tears {t:.4}", starts[i]));
+        tried.push(format!(
+            "k_init {} (C moved {moved:.3}) refined, tears {t:.4}",
+            starts[i]
+        ));
         if t < TEAR_GAIN * kept {
             kept = t;
             out = alt;
@@ -640,11 +668,22 @@ fn least_torn(
         if tried.is_empty() {
             "no other start to refine".to_string()
         } else {
-            format!("other starts refined ({})", tried.join(", "))
+            format!("other starts: {}", tried.join(", "))
         }
     ));
     tracing::info!(torn, kept, "a torn map: other ZoomOut starts refined");
     out
+}
+
+/// `‖a − b‖_F / √k` for two `(k, k)` matrices of the same size (any order), or infinity when
+/// their sizes differ.
+fn c_distance(a: &[f64], b: &[f64]) -> f64 {
+    if a.len() != b.len() || a.is_empty() {
+        return f64::INFINITY;
+    }
+    let k = (a.len() as f64).sqrt();
+    let ss: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+    ss.sqrt() / k.sqrt()
 }
 
 /// `v` sorted without repeats.
@@ -718,6 +757,26 @@ mod tests {
         assert_eq!(clamped_sizes(&d, 36, 50), [50, 50]);
         assert_eq!(clamped_sizes(&[40, 60], 36, 50), [40, 50]);
         assert_eq!(clamped_sizes(&[], 36, 50), Vec::<usize>::new());
+    }
+
+    #[test]
+    fn c_distance_is_the_root_mean_square_entry_change_on_the_scale_of_an_orthogonal_c() {
+        let k = 36;
+        let eye: Vec<f64> = (0..k * k)
+            .map(|i| f64::from(u8::from(i % (k + 1) == 0)))
+            .collect();
+        let minus: Vec<f64> = eye.iter().map(|x| -x).collect();
+        assert_eq!(c_distance(&eye, &eye), 0.0);
+        // I and −I: every diagonal entry moves by 2, the farthest two orthogonal maps lie apart.
+        assert!((c_distance(&eye, &minus) - 2.0).abs() < 1e-12);
+        // A swap of two basis functions moves four entries by 1: √4 / √k.
+        let mut swap = eye.clone();
+        swap[0] = 0.0;
+        swap[k + 1] = 0.0;
+        swap[1] = 1.0;
+        swap[k] = 1.0;
+        assert!((c_distance(&eye, &swap) - 2.0 / (k as f64).sqrt()).abs() < 1e-12);
+        assert_eq!(c_distance(&eye, &eye[..(k - 1) * (k - 1)]), f64::INFINITY);
     }
 
     #[test]
