@@ -2,17 +2,25 @@
 //! `map(a)` to `b`, divided by `√area` (Kim, Lipman & Funkhouser 2011; the ZoomOut paper's
 //! self-symmetry table). Geodesics by the heat method (Crane et al. 2013), one field per
 //! distinct target, computed once per mesh so that every symmetry of it is scored cheaply.
+//!
+//! Each field is then clamped into the bracket that holds the true geodesic: never shorter
+//! than the straight segment, never longer than the shortest path along the edges (Dijkstra).
+//! Clamping moves an estimate towards the truth whenever it leaves the bracket. It matters:
+//! on SCAPE mesh000 the heat method's mean error of symmetry 0 was 8 % below the
+//! straight-line error, a bound no geodesic can cross, so the raw heat figures flattered the
+//! maps there.
 
 use faer::Par;
+use rayon::prelude::*;
 use serde::Serialize;
-use symflow_stages::geodesic::{HeatGeodesics, HeatOptions};
+use symflow_stages::geodesic::{dijkstra, EdgeGraph, HeatGeodesics, HeatOptions};
 use symflow_stages::mesh::Mesh;
 
 /// Scoring parameters.
 #[derive(Clone, Debug)]
 pub struct ScoreOptions {
     /// At most this many pairs, evenly spaced through the list (each distinct target costs one
-    /// heat-method field of `n_verts` doubles).
+    /// heat-method field of `n_verts` doubles and one Dijkstra run).
     pub max_pairs: usize,
     /// Thresholds of the cumulative curve: the fraction of pairs with error ≤ each.
     pub thresholds: Vec<f64>,
@@ -117,7 +125,12 @@ impl Scorer {
         targets.dedup();
         let heat = HeatGeodesics::new(mesh, &HeatOptions::default(), par)
             .map_err(|e| ScoreError::Heat(e.to_string()))?;
-        let fields = heat.distances(&targets);
+        let mut fields = heat.distances(&targets);
+        let graph = EdgeGraph::new(mesh);
+        fields
+            .par_iter_mut()
+            .zip(targets.par_iter())
+            .for_each(|(f, &b)| bracket(mesh, &graph, b, f));
         Ok(Self {
             pairs: chosen,
             orbits: orbits.to_vec(),
@@ -209,6 +222,17 @@ impl Scorer {
     }
 }
 
+/// Clamps the distance field `f` from vertex `b` (`(n_verts,)`, mesh units) into
+/// `[straight segment, edge path]` at every vertex: the true geodesic lies in between.
+fn bracket(mesh: &Mesh, graph: &EdgeGraph, b: u32, f: &mut [f64]) {
+    let along_edges = dijkstra(graph, &[b]);
+    let p = mesh.positions[b as usize];
+    for ((d, q), &e) in f.iter_mut().zip(&mesh.positions).zip(&along_edges) {
+        let straight = (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>().sqrt();
+        *d = d.max(straight).min(e);
+    }
+}
+
 /// Scores one `map` (`(n_verts,)`, −1 = undefined) on `pairs`: [`Scorer::new`] then
 /// [`Scorer::score`].
 ///
@@ -222,4 +246,43 @@ pub fn score_map(
     par: Par,
 ) -> Result<Score, ScoreError> {
     Ok(Scorer::new(mesh, pairs, &[], opts, par)?.score(map))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use symflow_stages::shapes::icosphere;
+
+    /// On the unit icosphere the clamped field lies between its bounds, and it is closer in
+    /// total to the sphere's geodesic (the angle; the mesh's own is a little shorter, its faces
+    /// lying inside the sphere) than the raw heat-method field is.
+    #[test]
+    fn the_bracket_holds_and_brings_the_sphere_field_closer_to_its_geodesic() {
+        let mesh = icosphere(3);
+        let graph = EdgeGraph::new(&mesh);
+        let heat = HeatGeodesics::new(&mesh, &HeatOptions::default(), Par::Seq).unwrap();
+        let (mut raw_err, mut clamped_err, mut moved) = (0.0, 0.0, 0usize);
+        for b in [0u32, 17, 300] {
+            let raw = heat.distances(&[b]).remove(0);
+            let mut f = raw.clone();
+            bracket(&mesh, &graph, b, &mut f);
+            let along = dijkstra(&graph, &[b]);
+            let q = mesh.positions[b as usize];
+            for (v, p) in mesh.positions.iter().enumerate() {
+                let straight = (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>().sqrt();
+                assert!(
+                    f[v] >= straight - 1e-12 && f[v] <= along[v] + 1e-12,
+                    "vertex {v}"
+                );
+                // Unit vectors: the angle is 2·asin(chord / 2).
+                let truth = 2.0 * (straight / 2.0).min(1.0).asin();
+                raw_err += (raw[v] - truth).abs();
+                clamped_err += (f[v] - truth).abs();
+                moved += usize::from(f[v] != raw[v]);
+            }
+        }
+        eprintln!("{moved} entries clamped; error {raw_err:.4} raw, {clamped_err:.4} clamped");
+        assert!(moved > 0, "the bracket never bound: the test shows nothing");
+        assert!(clamped_err < raw_err, "{clamped_err} ≥ {raw_err}");
+    }
 }

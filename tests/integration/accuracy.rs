@@ -1,10 +1,11 @@
 //! Accuracy of symmetry 0 on the shared benchmarks (Kim et al. 2011 protocol: geodesic error
-//! of each ground-truth pair over √area, by the heat method). Reads `../shared/data`; skips
-//! visibly when absent, fails under `SYMFLOW_REQUIRE_DATA=1`.
+//! of each ground-truth pair over √area, by the heat method clamped between the straight-line
+//! and edge-path distances, `eval/score.rs`). Reads `../shared/data`; skips visibly when
+//! absent, fails under `SYMFLOW_REQUIRE_DATA=1`.
 //!
-//! The targets are asserted where met. Where they are not (every SHREC'07 shape ≥ 99%
-//! under 0.25: teddy 162 fails), the test pins the level reached today so it cannot regress,
-//! and says so.
+//! The targets are asserted where met. Where they are not (the FAUST, TOSCA 5k and
+//! TOSCA high-res means; every SHREC'07 shape ≥ 99% under 0.25: teddy 162 fails), the test
+//! pins the level reached today so it cannot regress, and says so.
 
 use crate::support::{json_vec, succeed, symflow};
 
@@ -150,19 +151,21 @@ fn faust_5k_mean_error_per_target_and_no_failed_shape() {
         folder: "faust_5k/meshes",
         meshes: 14,
         target: 0.020,
-        reached: Some(0.0215),
+        reached: Some(0.0227),
         failing: &[],
     }
     .check();
 }
 
 #[test]
-fn tosca_5k_mean_error_under_0_008_and_no_failed_shape() {
+fn tosca_5k_mean_error_per_target_and_no_failed_shape() {
+    // 0.0075 by the raw heat method, which met the target; 0.0082 with the scorer's fields
+    // clamped into the bracket that holds the true geodesic.
     Target {
         folder: "tosca_5k/meshes",
         meshes: 13,
         target: 0.008,
-        reached: None,
+        reached: Some(0.0082),
         failing: &[],
     }
     .check();
@@ -186,7 +189,7 @@ fn tosca_hires_mean_error_per_target_and_no_failed_shape() {
         folder: "tosca_hires/meshes",
         meshes: 14,
         target: 0.020,
-        reached: Some(0.0247),
+        reached: Some(0.0257),
         failing: &[],
     }
     .check();
@@ -500,13 +503,15 @@ fn shrec07_rotation_orbits_and_rotations_reported_with_their_order() {
     assert!(rotations >= 3, "{rotations} rotations reported");
 }
 
-/// The reported figures are not flattered by the heat method: on one shape of each kind,
-/// symmetry 0's mean error by heat-method geodesics is compared with the same error along
-/// mesh edges (Dijkstra), which is never shorter than the true geodesic (an edge path is a
-/// path on the surface) and on these meshes at most ~10 % longer.
+/// The reported figures are not flattered by the heat method. On one shape of each kind,
+/// symmetry 0's scored mean error lies between two bounds of the true geodesic error: the
+/// straight-line error (a segment is never longer than a geodesic) and the error along mesh
+/// edges (Dijkstra: an edge path is a path on the surface). The raw heat method alone fell
+/// below the straight-line bound on SCAPE mesh000 (8 %), which is why the scorer clamps its
+/// fields into that bracket (`eval/score.rs`).
 #[test]
-fn heat_method_errors_agree_with_edge_path_errors() {
-    use symflow::stages::geodesic::{dijkstra, EdgeGraph};
+fn scored_errors_lie_between_the_straight_line_and_edge_path_errors() {
+    use symflow::stages::geodesic::{dijkstra, EdgeGraph, HeatGeodesics, HeatOptions};
     let Some(data) = data_dir("scorer check") else {
         return;
     };
@@ -521,33 +526,43 @@ fn heat_method_errors_agree_with_edge_path_errors() {
         let raw = read_mesh(&path, &ReadOptions::default()).unwrap();
         let (mesh, _) = clean(&raw, f, &CleanOptions::default()).unwrap();
         let map = &detect(&mesh).report.symmetries[0].map;
-        // 200 pairs, evenly spaced, as the scorer would pick them with `max_pairs: 200`.
+        // 200 pairs, evenly spaced, as the scorer picks them with `max_pairs: 200`.
         let opts = ScoreOptions {
             max_pairs: 200,
             ..ScoreOptions::default()
         };
-        let heat = score_map(&mesh, map, &gt.pairs, &opts, faer::Par::rayon(2)).unwrap();
+        let scored = score_map(&mesh, map, &gt.pairs, &opts, faer::Par::rayon(2)).unwrap();
         let m = gt.pairs.len().min(200);
         let chosen: Vec<(u32, u32)> = (0..m).map(|i| gt.pairs[i * gt.pairs.len() / m]).collect();
         let graph = EdgeGraph::new(&mesh);
         let scale = mesh.area().sqrt();
-        let edge: f64 = chosen
-            .iter()
-            .map(|&(a, b)| dijkstra(&graph, &[b])[map[a as usize] as usize] / scale)
-            .sum::<f64>()
-            / m as f64;
-        let ratio = heat.mean / edge;
+        let mean = |d: &dyn Fn(u32, usize) -> f64| {
+            chosen
+                .iter()
+                .map(|&(a, b)| d(b, map[a as usize] as usize) / scale)
+                .sum::<f64>()
+                / m as f64
+        };
+        let edge = mean(&|b, t| dijkstra(&graph, &[b])[t]);
+        let straight = mean(&|b, t| {
+            let (p, q) = (mesh.positions[b as usize], mesh.positions[t]);
+            (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>().sqrt()
+        });
+        let heat = HeatGeodesics::new(&mesh, &HeatOptions::default(), faer::Par::rayon(2)).unwrap();
+        let raw_heat = mean(&|b, t| heat.distances(&[b])[0][t]);
         eprintln!(
-            "{f}: mean error {:.4} by heat, {edge:.4} along edges (ratio {ratio:.3})",
-            heat.mean
+            "{f}: scored {:.4}, straight {straight:.4}, edges {edge:.4}, raw heat {raw_heat:.4}",
+            scored.mean
         );
-        assert_eq!(heat.pairs, m);
-        // Heat below the edge figure by more than 25 %, or above it, would mean the
-        // scorer flatters or penalizes the maps.
+        assert_eq!(scored.pairs, m);
         assert!(
-            (0.75..=1.02).contains(&ratio),
-            "{f}: heat/edge ratio {ratio:.3}"
+            scored.mean >= straight - 1e-12 && scored.mean <= edge + 1e-12,
+            "{f}: scored {:.4} outside [{straight:.4}, {edge:.4}]",
+            scored.mean
         );
+        // Not pinned to either bound: the heat method still decides inside the bracket.
+        let ratio = scored.mean / edge;
+        assert!(ratio >= 0.75, "{f}: scored/edge ratio {ratio:.3}");
     }
 }
 
