@@ -103,6 +103,9 @@ pub fn run(args: &EvalArgs, par: Par) -> anyhow::Result<bool> {
     }
     let json = serde_json::to_string_pretty(&serde_json::json!({
         "schema": 1,
+        // How the errors were measured: figures scored before the bracket (2026-12-21) are
+        // 4–10 % lower and should not be compared with these.
+        "geodesic": crate::eval::GEODESIC,
         "run_dir": args.run_dir.display().to_string(),
         "items": evals,
         "datasets": sums,

@@ -16,6 +16,10 @@ use serde::Serialize;
 use symflow_stages::geodesic::{dijkstra, EdgeGraph, HeatGeodesics, HeatOptions};
 use symflow_stages::mesh::Mesh;
 
+/// How [`Scorer`] measures a distance, as `symflow eval` records it.
+pub const GEODESIC: &str =
+    "heat method (Crane et al. 2013), clamped to [straight segment, edge path] per vertex";
+
 /// Scoring parameters.
 #[derive(Clone, Debug)]
 pub struct ScoreOptions {

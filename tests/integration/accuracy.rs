@@ -225,6 +225,22 @@ fn shrec07_reflection_classes_meet_the_mean_target_and_only_teddy_162_fails() {
     .check();
 }
 
+/// `symflow run default MESH` with `--set fmap.zoomout=(ZOOMOUT)`, uncached, into the fresh
+/// scratch folder `name`.
+fn run_with_zoomout(mesh: &Path, name: &str, zoomout: &str) -> crate::support::Scratch {
+    let out = crate::support::scratch("accuracy", name);
+    succeed(
+        symflow()
+            .args(["--threads", "2", "run", "default"])
+            .arg(mesh)
+            .arg("--out")
+            .arg(&*out)
+            .args(["--no-cache", "-q", "--set"])
+            .arg(format!("fmap.zoomout=({zoomout})")),
+    );
+    out
+}
+
 /// SHREC'07 ant 81: the start chosen on the samples gives a dense map whose leg tips stay on
 /// themselves while the legs go to their mirrors (it tears 0.5 % of the edges); the start at
 /// `k_init` 12 does not tear, and with `zoomout.tear` on it is taken and the ant passes. With
@@ -236,15 +252,10 @@ fn shrec07_ant_81_passes_because_its_torn_map_gives_way_to_a_start_that_does_not
     };
     let mesh = data.join("shrec07_watertight/meshes/81.off");
     let under = |tear: &str| {
-        let out = crate::support::scratch("accuracy", &format!("ant81-tear-{tear}"));
-        succeed(
-            symflow()
-                .args(["--threads", "2", "run", "default"])
-                .arg(&mesh)
-                .arg("--out")
-                .arg(&out)
-                .args(["--no-cache", "-q", "--set"])
-                .arg(format!("fmap.zoomout=(tear: {tear})")),
+        let out = run_with_zoomout(
+            &mesh,
+            &format!("ant81-tear-{tear}"),
+            &format!("tear: {tear}"),
         );
         let j = crate::support::eval_json(&out);
         let s0 = &j["items"][0]["symmetry0"]["score"];
@@ -286,15 +297,10 @@ fn tosca_dog5_alternative_starts_that_did_not_move_are_not_refined_and_change_no
     };
     let mesh = data.join("tosca_5k/meshes/dog5.off");
     let run = |same_start: &str| {
-        let out = crate::support::scratch("accuracy", &format!("dog5-same-{same_start}"));
-        succeed(
-            symflow()
-                .args(["--threads", "2", "run", "default"])
-                .arg(&mesh)
-                .arg("--out")
-                .arg(&out)
-                .args(["--no-cache", "-q", "--set"])
-                .arg(format!("fmap.zoomout=(same_start: {same_start})")),
+        let out = run_with_zoomout(
+            &mesh,
+            &format!("dog5-same-{same_start}"),
+            &format!("same_start: {same_start}"),
         );
         let dir = out.join("dog5");
         let doc: serde_json::Value =
