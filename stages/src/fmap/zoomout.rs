@@ -767,7 +767,7 @@ mod tests {
             .collect();
         let minus: Vec<f64> = eye.iter().map(|x| -x).collect();
         assert_eq!(c_distance(&eye, &eye), 0.0);
-        // I and −I: every diagonal entry moves by 2, the farthest two orthogonal maps lie apart.
+        // I and −I, the two orthogonal maps farthest apart: every diagonal entry moves by 2.
         assert!((c_distance(&eye, &minus) - 2.0).abs() < 1e-12);
         // A swap of two basis functions moves four entries by 1: √4 / √k.
         let mut swap = eye.clone();
