@@ -21,7 +21,9 @@ next to the mesh): dense .vts/.sym.vts (1-based), landmark .pid/.vts + .sym.info
 --gt FILE uses one per-vertex map for every item.
 
 Error of a pair (a, b): the geodesic distance from map(a) to b over sqrt(area) (Kim et al.
-2011), by the heat method; a shape fails when fewer than 99% of its pairs are under 0.25.
+2011). Within --exact-radius of b it is measured on a Steiner graph (--steiner-points per
+edge: near exact, never below the true distance); beyond, by the heat method, clamped between
+the straight segment and the edge path. A shape fails when fewer than 99% of its pairs are under 0.25.
 
 Examples:
   symflow run default ../shared/data/tosca_5k/meshes --out runs/tosca
@@ -50,6 +52,13 @@ pub struct EvalArgs {
     /// At most this many ground-truth pairs per mesh (evenly spaced).
     #[arg(long, default_value_t = 1000)]
     pub max_pairs: usize,
+    /// Points inside each edge of the Steiner graph that measures short distances near
+    /// exactly (more: closer to the exact geodesic, slower); 0 uses the heat method alone.
+    #[arg(long, default_value_t = 8, value_name = "N")]
+    pub steiner_points: usize,
+    /// Radius around each target, over sqrt(area), measured on the Steiner graph.
+    #[arg(long, default_value_t = 0.05, value_name = "R")]
+    pub exact_radius: f64,
 }
 
 /// The evaluation kept in the run folder (what `--format json` prints), read by `report`.
@@ -75,6 +84,8 @@ pub fn run(args: &EvalArgs, par: Par) -> anyhow::Result<bool> {
     let items = run_items(&args.run_dir)?;
     let opts = ScoreOptions {
         max_pairs: args.max_pairs,
+        steiner_points: args.steiner_points,
+        exact_radius: args.exact_radius,
         ..Default::default()
     };
     let mut evals = Vec::with_capacity(items.len());
@@ -104,8 +115,8 @@ pub fn run(args: &EvalArgs, par: Par) -> anyhow::Result<bool> {
     let json = serde_json::to_string_pretty(&serde_json::json!({
         "schema": 1,
         // How the errors were measured: figures scored before the bracket (2026-12-21) are
-        // 4–10 % lower and should not be compared with these.
-        "geodesic": crate::eval::GEODESIC,
+        // 4–10 % lower, before the Steiner graph (2026-12-23) up to 1 % lower.
+        "geodesic": opts.geodesic(),
         "run_dir": args.run_dir.display().to_string(),
         "items": evals,
         "datasets": sums,

@@ -15,7 +15,7 @@ pub use run_dir::{
     clean_options, dataset_of, evaluate_item, read_symmetries, run_items, EvalError, ItemEval,
     OrbitEval, SymScore, SymSummary, TruthSource,
 };
-pub use score::{score_map, Score, ScoreError, ScoreOptions, Scorer, GEODESIC};
+pub use score::{score_map, Score, ScoreError, ScoreOptions, Scorer};
 pub use summary::{summarize, DatasetSummary};
 pub use truth::{
     detect_base, full_map_truth, ground_truth_beside, ground_truth_in, GroundTruth, TruthError,

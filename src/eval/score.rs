@@ -9,16 +9,17 @@
 //! on SCAPE mesh000 the heat method's mean error of symmetry 0 was 8 % below the
 //! straight-line error, a bound no geodesic can cross, so the raw heat figures flattered the
 //! maps there.
+//!
+//! Within `exact_radius` of each target, where a map's errors mostly lie and where the heat
+//! method errs most, the field is replaced by the distance on a Steiner graph (points inside
+//! every edge, joined across each face), an upper bound that converges to the exact polyhedral
+//! geodesic. On TOSCA 5k the clamped heat figure was 0.5 % under it (0.0082 against 0.00825).
 
 use faer::Par;
 use rayon::prelude::*;
 use serde::Serialize;
-use symflow_stages::geodesic::{dijkstra, EdgeGraph, HeatGeodesics, HeatOptions};
+use symflow_stages::geodesic::{dijkstra, EdgeGraph, HeatGeodesics, HeatOptions, SteinerGraph};
 use symflow_stages::mesh::Mesh;
-
-/// How [`Scorer`] measures a distance, as `symflow eval` records it.
-pub const GEODESIC: &str =
-    "heat method (Crane et al. 2013), clamped to [straight segment, edge path] per vertex";
 
 /// Scoring parameters.
 #[derive(Clone, Debug)]
@@ -31,15 +32,42 @@ pub struct ScoreOptions {
     /// A rotation-orbit landmark counts as sent to another member of its orbit when its image
     /// is nearest to that member and within this error (geodesic over √area).
     pub orbit_tolerance: f64,
+    /// Within `exact_radius` × √area of each target, distances are measured on a Steiner graph
+    /// with this many points inside each edge (near exact, see [`SteinerGraph`]); 0 turns it off.
+    pub steiner_points: usize,
+    /// The radius (over √area) of that near-exact measurement around each target.
+    pub exact_radius: f64,
+}
+
+impl ScoreOptions {
+    /// How a distance is measured, as `symflow eval` records it.
+    pub fn geodesic(&self) -> String {
+        let heat =
+            "heat method (Crane et al. 2013), clamped to [straight segment, edge path] per vertex";
+        if self.steiner_points == 0 || self.exact_radius <= 0.0 {
+            heat.to_owned()
+        } else {
+            format!(
+                "within {} sqrt(area) of each target: Steiner graph with {} points per edge, \
+                 held above the straight segment; beyond it: {heat}",
+                self.exact_radius, self.steiner_points
+            )
+        }
+    }
 }
 
 impl Default for ScoreOptions {
-    /// The cumulative curve on 0, 0.01, …, 0.25; at most 1000 pairs; orbit tolerance 0.25.
+    /// The cumulative curve on 0, 0.01, …, 0.25; at most 1000 pairs; orbit tolerance 0.25;
+    /// 8 Steiner points per edge within 0.05 × √area. On TOSCA 5k and SCAPE, 4, 8 and 16 points
+    /// give means within 1 % of each other (converging from above); 0.05 holds most pairs' errors
+    /// (the datasets' means are 0.008–0.025) and keeps the search to a small disc per target.
     fn default() -> Self {
         Self {
             max_pairs: 1000,
             thresholds: (0..=25).map(|i| f64::from(i) / 100.0).collect(),
             orbit_tolerance: 0.25,
+            steiner_points: 8,
+            exact_radius: 0.05,
         }
     }
 }
@@ -131,10 +159,19 @@ impl Scorer {
             .map_err(|e| ScoreError::Heat(e.to_string()))?;
         let mut fields = heat.distances(&targets);
         let graph = EdgeGraph::new(mesh);
+        let steiner = (opts.steiner_points > 0 && opts.exact_radius > 0.0)
+            .then(|| SteinerGraph::new(mesh, opts.steiner_points));
+        let radius = opts.exact_radius * mesh.area().sqrt();
         fields
             .par_iter_mut()
             .zip(targets.par_iter())
-            .for_each(|(f, &b)| bracket(mesh, &graph, b, f));
+            .for_each(|(f, &b)| {
+                bracket(mesh, &graph, b, f);
+                if let Some(g) = &steiner {
+                    near_exact(mesh, g, b, radius, f);
+                }
+            });
+
         Ok(Self {
             pairs: chosen,
             orbits: orbits.to_vec(),
@@ -237,6 +274,20 @@ fn bracket(mesh: &Mesh, graph: &EdgeGraph, b: u32, f: &mut [f64]) {
     }
 }
 
+/// Replaces the field `f` from vertex `b` within `radius` (mesh units) by the Steiner graph's
+/// distance, held above the straight segment: an upper bound within a few per mille of the
+/// exact geodesic, where the heat method errs most (near its source).
+fn near_exact(mesh: &Mesh, graph: &SteinerGraph, b: u32, radius: f64, f: &mut [f64]) {
+    let p = mesh.positions[b as usize];
+    for (v, d) in graph.distances_within(b, radius).into_iter().enumerate() {
+        if d.is_finite() {
+            let q = mesh.positions[v];
+            let straight = (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>().sqrt();
+            f[v] = d.max(straight);
+        }
+    }
+}
+
 /// Scores one `map` (`(n_verts,)`, −1 = undefined) on `pairs`: [`Scorer::new`] then
 /// [`Scorer::score`].
 ///
@@ -255,7 +306,7 @@ pub fn score_map(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use symflow_stages::shapes::icosphere;
+    use symflow_stages::shapes::{icosphere, square_patch};
 
     /// On the unit icosphere the clamped field lies between its bounds, and it is closer in
     /// total to the sphere's geodesic (the angle; the mesh's own is a little shorter, its faces
@@ -288,5 +339,49 @@ mod tests {
         eprintln!("{moved} entries clamped; error {raw_err:.4} raw, {clamped_err:.4} clamped");
         assert!(moved > 0, "the bracket never bound: the test shows nothing");
         assert!(clamped_err < raw_err, "{clamped_err} ≥ {raw_err}");
+    }
+
+    /// On a flat square the geodesic is the straight segment. A map shifting every vertex by
+    /// two cells and one scores that shift exactly with the Steiner graph (0.4 % off at most per
+    /// pair), and visibly off by the heat method alone: the test would fail without it.
+    #[test]
+    fn short_errors_on_a_flat_square_are_measured_near_exactly() {
+        // 60 cells: the shift (2/60, 1/60) lies inside the default radius, 0.05 × √area.
+        let n = 60u32;
+        let mesh = square_patch(n);
+        let id = |i: u32, j: u32| (j * (n + 1) + i) as i32;
+        // (a, a): the identity's pairs; the map sends (i, j) to (i + 2, j + 1) where it can.
+        let pairs: Vec<(u32, u32)> = (0..mesh.n_verts() as u32).map(|v| (v, v)).collect();
+        let map: Vec<i32> = (0..mesh.n_verts() as u32)
+            .map(|v| {
+                let (i, j) = (v % (n + 1), v / (n + 1));
+                if i + 2 <= n && j < n {
+                    id(i + 2, j + 1)
+                } else {
+                    -1
+                }
+            })
+            .collect();
+        let truth = (5.0f64).sqrt() / f64::from(n);
+        let worst = |opts: &ScoreOptions| {
+            let scorer = Scorer::new(&mesh, &pairs, &[], opts, Par::Seq).unwrap();
+            scorer
+                .errors(&map)
+                .iter()
+                .filter(|e| e.is_finite())
+                .map(|e| (e / truth - 1.0).abs())
+                .fold(0.0, f64::max)
+        };
+        let near = worst(&ScoreOptions::default());
+        let heat = worst(&ScoreOptions {
+            steiner_points: 0,
+            ..ScoreOptions::default()
+        });
+        eprintln!("worst relative error of a pair: {near:.4} Steiner, {heat:.4} heat");
+        assert!(near < 0.004, "{near}");
+        assert!(
+            heat > 0.02,
+            "the heat method alone was already exact: {heat}"
+        );
     }
 }

@@ -151,7 +151,7 @@ fn faust_5k_mean_error_per_target_and_no_failed_shape() {
         folder: "faust_5k/meshes",
         meshes: 14,
         target: 0.020,
-        reached: Some(0.0227),
+        reached: Some(0.0229),
         failing: &[],
     }
     .check();
@@ -160,12 +160,13 @@ fn faust_5k_mean_error_per_target_and_no_failed_shape() {
 #[test]
 fn tosca_5k_mean_error_per_target_and_no_failed_shape() {
     // 0.0075 by the raw heat method, which met the target; 0.0082 with the scorer's fields
-    // clamped into the bracket that holds the true geodesic.
+    // clamped into the bracket that holds the true geodesic; 0.00825 with short distances
+    // measured on the Steiner graph (near exact).
     Target {
         folder: "tosca_5k/meshes",
         meshes: 13,
         target: 0.008,
-        reached: Some(0.0082),
+        reached: Some(0.00825),
         failing: &[],
     }
     .check();

@@ -97,7 +97,10 @@ fn eval_scores_identity_mirror_and_shifted_maps_on_a_flat_patch() {
     fake_run(&run, "patch", &src, &[mirror.clone(), identity, shifted]);
     let j = eval_json(&run, &["--max-pairs", "5000"]);
     // The JSON says how its distances were measured (figures of another scorer differ).
-    assert_eq!(j["geodesic"], symflow::eval::GEODESIC);
+    assert_eq!(
+        j["geodesic"],
+        symflow::eval::ScoreOptions::default().geodesic()
+    );
     let item = &j["items"][0];
     assert_eq!(item["status"], "scored", "{item}");
     let s0 = &item["symmetry0"]["score"];

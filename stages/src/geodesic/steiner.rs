@@ -1,0 +1,266 @@
+//! Shortest paths through Steiner points (Lanthier, Maheshwari & Sack 2001): `m` points evenly
+//! spaced inside every edge, each joined by a straight segment to every vertex and point on
+//! the boundary of the faces it lies on. Every segment lies in a face, so every path of the
+//! graph is a path on the surface: its distance is an upper bound of the exact polyhedral
+//! geodesic, and it converges to it as `m` grows (a path crossing a face can be pushed off the
+//! geodesic by at most one spacing, `edge / (m + 1)`). The edge graph is the case `m = 0`.
+//!
+//! Used by scoring, where the distances that matter are short (a map's error is mostly a few
+//! edges), so the search stops at a radius.
+
+use std::cell::RefCell;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use crate::mesh::Mesh;
+
+/// The Steiner graph of a mesh, its neighbours computed on demand from the faces.
+#[derive(Clone, Debug)]
+pub struct SteinerGraph {
+    m: usize,
+    n_verts: usize,
+    /// Vertices, then `m` points per edge: `(n_verts + m · n_edges,)`, mesh units.
+    positions: Vec<[f64; 3]>,
+    faces: Vec<[u32; 3]>,
+    /// The edge ids of face `f`'s sides `(f[0], f[1])`, `(f[1], f[2])`, `(f[2], f[0])`.
+    face_edges: Vec<[u32; 3]>,
+    /// Faces around each vertex, CSR.
+    vert_off: Vec<usize>,
+    vert_faces: Vec<u32>,
+    /// Faces on each edge (two inside a manifold, one on a boundary), CSR.
+    edge_off: Vec<usize>,
+    edge_faces: Vec<u32>,
+}
+
+#[derive(PartialEq)]
+struct Entry(f64, u32);
+impl Eq for Entry {}
+impl Ord for Entry {
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.0.total_cmp(&self.0)
+    }
+}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+fn csr(n: usize, pairs: &[(u32, u32)]) -> (Vec<usize>, Vec<u32>) {
+    let mut off = vec![0usize; n + 1];
+    for &(a, _) in pairs {
+        off[a as usize + 1] += 1;
+    }
+    for i in 0..n {
+        off[i + 1] += off[i];
+    }
+    let mut fill = off.clone();
+    let mut out = vec![0u32; pairs.len()];
+    for &(a, f) in pairs {
+        out[fill[a as usize]] = f;
+        fill[a as usize] += 1;
+    }
+    (off, out)
+}
+
+impl SteinerGraph {
+    /// The graph of `mesh` with `points_per_edge` (`m`) points inside every edge.
+    pub fn new(mesh: &Mesh, points_per_edge: usize) -> Self {
+        let n = mesh.n_verts();
+        let m = points_per_edge;
+        // Each side of each face, keyed by its sorted ends; one edge id per distinct key.
+        let mut sides: Vec<(u32, u32, u32)> = Vec::with_capacity(mesh.faces.len() * 3);
+        for (f, t) in mesh.faces.iter().enumerate() {
+            for s in 0..3 {
+                let (a, b) = (t[s], t[(s + 1) % 3]);
+                sides.push((a.min(b), a.max(b), (3 * f + s) as u32));
+            }
+        }
+        sides.sort_unstable();
+        let mut face_edges = vec![[0u32; 3]; mesh.faces.len()];
+        let mut edges: Vec<[u32; 2]> = Vec::new();
+        let mut on_edge: Vec<(u32, u32)> = Vec::with_capacity(sides.len());
+        for (i, &(a, b, slot)) in sides.iter().enumerate() {
+            if i == 0 || (sides[i - 1].0, sides[i - 1].1) != (a, b) {
+                edges.push([a, b]);
+            }
+            let e = (edges.len() - 1) as u32;
+            face_edges[slot as usize / 3][slot as usize % 3] = e;
+            on_edge.push((e, slot / 3));
+        }
+        on_edge.dedup();
+        let (edge_off, edge_faces) = csr(edges.len(), &on_edge);
+        let around: Vec<(u32, u32)> = mesh
+            .faces
+            .iter()
+            .enumerate()
+            .flat_map(|(f, t)| t.iter().map(move |&v| (v, f as u32)))
+            .collect();
+        let mut around = around;
+        around.sort_unstable();
+        around.dedup();
+        let (vert_off, vert_faces) = csr(n, &around);
+        let mut positions = mesh.positions.clone();
+        positions.reserve(m * edges.len());
+        for &[a, b] in &edges {
+            let (p, q) = (mesh.positions[a as usize], mesh.positions[b as usize]);
+            for s in 1..=m {
+                let t = s as f64 / (m + 1) as f64;
+                positions.push([0, 1, 2].map(|i| p[i] + t * (q[i] - p[i])));
+            }
+        }
+        Self {
+            m,
+            n_verts: n,
+            positions,
+            faces: mesh.faces.clone(),
+            face_edges,
+            vert_off,
+            vert_faces,
+            edge_off,
+            edge_faces,
+        }
+    }
+
+    /// Nodes of the graph: vertices and Steiner points.
+    pub fn n_nodes(&self) -> usize {
+        self.positions.len()
+    }
+
+    fn faces_of(&self, node: usize) -> &[u32] {
+        if node < self.n_verts {
+            &self.vert_faces[self.vert_off[node]..self.vert_off[node + 1]]
+        } else {
+            let e = (node - self.n_verts) / self.m;
+            &self.edge_faces[self.edge_off[e]..self.edge_off[e + 1]]
+        }
+    }
+
+    /// Calls `visit` with every node on the boundary of face `f`.
+    fn each_on_face(&self, f: usize, mut visit: impl FnMut(usize)) {
+        for &v in &self.faces[f] {
+            visit(v as usize);
+        }
+        for &e in &self.face_edges[f] {
+            let first = self.n_verts + e as usize * self.m;
+            (first..first + self.m).for_each(&mut visit);
+        }
+    }
+
+    /// Distances from vertex `source` along the graph to every vertex within `radius` (mesh
+    /// units), `f64::INFINITY` beyond it: `(n_verts,)`. The search covers only that disc; its
+    /// buffers are kept per thread and reset through the nodes it touched.
+    pub fn distances_within(&self, source: u32, radius: f64) -> Vec<f64> {
+        thread_local! {
+            static BUFFERS: RefCell<(Vec<f64>, Vec<bool>, Vec<usize>)> = RefCell::default();
+        }
+        BUFFERS.with(|cell| {
+            let (dist, done, touched) = &mut *cell.borrow_mut();
+            if dist.len() != self.n_nodes() {
+                *dist = vec![f64::INFINITY; self.n_nodes()];
+                *done = vec![false; self.n_nodes()];
+            }
+            let mut out = vec![f64::INFINITY; self.n_verts];
+            let mut heap = BinaryHeap::new();
+            dist[source as usize] = 0.0;
+            touched.push(source as usize);
+            heap.push(Entry(0.0, source));
+            while let Some(Entry(d, u)) = heap.pop() {
+                let u = u as usize;
+                if done[u] {
+                    continue;
+                }
+                done[u] = true;
+                if u < self.n_verts {
+                    out[u] = d;
+                }
+                let p = self.positions[u];
+                for &f in self.faces_of(u) {
+                    self.each_on_face(f as usize, |w| {
+                        if done[w] {
+                            return;
+                        }
+                        let q = self.positions[w];
+                        let step =
+                            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2))
+                                .sqrt();
+                        let nd = d + step;
+                        if nd < dist[w] && nd <= radius {
+                            if dist[w].is_infinite() {
+                                touched.push(w);
+                            }
+                            dist[w] = nd;
+                            heap.push(Entry(nd, w as u32));
+                        }
+                    });
+                }
+            }
+            for &u in touched.iter() {
+                dist[u] = f64::INFINITY;
+                done[u] = false;
+            }
+            touched.clear();
+            out
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geodesic::{dijkstra, EdgeGraph};
+    use crate::shapes::{icosphere, square_patch};
+
+    /// On a flat patch the distances never undercut the straight segment, and their excess
+    /// over it falls as points are added: from the edge path's (`m = 0`) to a few percent.
+    #[test]
+    fn on_a_flat_patch_steiner_distances_approach_the_straight_segment_from_above() {
+        let mesh = square_patch(12);
+        let source = 0u32;
+        let excess = |m: usize| {
+            let d = SteinerGraph::new(&mesh, m).distances_within(source, f64::INFINITY);
+            let mut worst = 0.0f64;
+            for (v, p) in mesh.positions.iter().enumerate().skip(1) {
+                let straight = (p[0].powi(2) + p[1].powi(2)).sqrt();
+                assert!(
+                    d[v] >= straight - 1e-12,
+                    "m {m}, vertex {v}: {} < {straight}",
+                    d[v]
+                );
+                worst = worst.max(d[v] / straight - 1.0);
+            }
+            worst
+        };
+        let (e0, e2, e8) = (excess(0), excess(2), excess(8));
+        eprintln!("worst relative excess: m 0 {e0:.4}, m 2 {e2:.4}, m 8 {e8:.4}");
+        assert!(e0 > 0.05, "the edge path should be visibly longer: {e0}");
+        assert!(e2 < e0 && e8 < e2, "{e0} {e2} {e8}");
+        assert!(e8 < 0.02, "{e8}");
+    }
+
+    /// With no points the graph is the edge graph; the radius cuts the search without changing
+    /// the distances inside it.
+    #[test]
+    fn no_points_is_the_edge_graph_and_the_radius_only_cuts() {
+        let mesh = icosphere(2);
+        let edges = dijkstra(&EdgeGraph::new(&mesh), &[5]);
+        let d0 = SteinerGraph::new(&mesh, 0).distances_within(5, f64::INFINITY);
+        for (a, b) in edges.iter().zip(&d0) {
+            assert!((a - b).abs() < 1e-12);
+        }
+        let g = SteinerGraph::new(&mesh, 4);
+        let full = g.distances_within(5, f64::INFINITY);
+        let cut = g.distances_within(5, 0.5);
+        let mut inside = 0;
+        for ((a, b), e) in full.iter().zip(&cut).zip(&edges) {
+            assert!(a <= &(e + 1e-12), "points only add paths: {a} > {e}");
+            if *a <= 0.5 {
+                assert_eq!(a, b);
+                inside += 1;
+            } else {
+                assert!(b.is_infinite());
+            }
+        }
+        assert!(inside > 5 && inside < mesh.n_verts() / 2, "{inside}");
+    }
+}
