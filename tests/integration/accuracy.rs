@@ -229,6 +229,11 @@ fn shrec07_reflection_classes_meet_the_mean_target_and_only_teddy_162_fails() {
 /// `symflow run default MESH` with `--set fmap.zoomout=(ZOOMOUT)`, uncached, into the fresh
 /// scratch folder `name`.
 fn run_with_zoomout(mesh: &Path, name: &str, zoomout: &str) -> crate::support::Scratch {
+    run_with(mesh, name, &format!("fmap.zoomout=({zoomout})"))
+}
+
+/// `symflow run default MESH` with one `--set` (no cache), in a scratch folder.
+fn run_with(mesh: &Path, name: &str, set: &str) -> crate::support::Scratch {
     let out = crate::support::scratch("accuracy", name);
     succeed(
         symflow()
@@ -236,10 +241,31 @@ fn run_with_zoomout(mesh: &Path, name: &str, zoomout: &str) -> crate::support::S
             .arg(mesh)
             .arg("--out")
             .arg(&*out)
-            .args(["--no-cache", "-q", "--set"])
-            .arg(format!("fmap.zoomout=({zoomout})")),
+            .args(["--no-cache", "-q", "--set", set]),
     );
     out
+}
+
+/// The map files of `item`'s symmetries in a run folder, in order, and their notes joined.
+fn maps_and_notes(out: &Path, item: &str) -> (Vec<Vec<u8>>, String) {
+    let dir = out.join(item);
+    let doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("symmetries.json")).unwrap()).unwrap();
+    let syms = doc["symmetries"].as_array().unwrap().clone();
+    let maps = syms
+        .iter()
+        .map(|s| std::fs::read(dir.join(s["map_file"].as_str().unwrap())).unwrap())
+        .collect();
+    let notes = syms.iter().map(|s| s["notes"].to_string()).collect();
+    (maps, notes)
+}
+
+/// Asserts that two runs' symmetries are the same maps, byte for byte.
+fn same_maps(what: &str, a: &[Vec<u8>], b: &[Vec<u8>]) {
+    assert_eq!(a.len(), b.len(), "{what}: as many symmetries either way");
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!(x == y, "{what}: symmetry {i}'s map changed");
+    }
 }
 
 /// SHREC'07 ant 81: the start chosen on the samples gives a dense map whose leg tips stay on
@@ -303,16 +329,7 @@ fn tosca_dog5_alternative_starts_that_did_not_move_are_not_refined_and_change_no
             &format!("dog5-same-{same_start}"),
             &format!("same_start: {same_start}"),
         );
-        let dir = out.join("dog5");
-        let doc: serde_json::Value =
-            serde_json::from_slice(&std::fs::read(dir.join("symmetries.json")).unwrap()).unwrap();
-        let syms = doc["symmetries"].as_array().unwrap().clone();
-        let maps: Vec<Vec<u8>> = syms
-            .iter()
-            .map(|s| std::fs::read(dir.join(s["map_file"].as_str().unwrap())).unwrap())
-            .collect();
-        let notes: String = syms.iter().map(|s| s["notes"].to_string()).collect();
-        (maps, notes)
+        maps_and_notes(&out, "dog5")
     };
     let (skipping, notes_skipping) = run("0.1");
     let (all, notes_all) = run("0.0");
@@ -323,13 +340,36 @@ fn tosca_dog5_alternative_starts_that_did_not_move_are_not_refined_and_change_no
     );
     assert!(skipped > 0, "no start was skipped: {notes_skipping}");
     assert!(!notes_all.contains("its C moved"), "{notes_all}");
-    assert_eq!(skipping.len(), all.len(), "as many symmetries either way");
-    for (i, (a, b)) in skipping.iter().zip(&all).enumerate() {
-        assert!(
-            a == b,
-            "symmetry {i}'s map changed when the skipped starts were refined"
-        );
-    }
+    same_maps("dog5 with the skipped starts refined", &skipping, &all);
+}
+
+/// TOSCA 5k wolf0: the vote finds a further global grouping far less isometric than the
+/// mirror already on the samples (19 × its distortion). `fmap.pre_drop` drops it before the
+/// dense refinement; refining it (`pre_drop: 0`) only has it dropped afterwards, so the
+/// symmetries are the same maps either way: the work saved was wasted.
+#[test]
+fn tosca_wolf0_far_further_global_is_dropped_before_refinement_and_changes_no_map() {
+    let Some(data) = data_dir("tosca_5k wolf0") else {
+        return;
+    };
+    let mesh = data.join("tosca_5k/meshes/wolf0.off");
+    let (early, notes_early) = maps_and_notes(
+        &run_with(&mesh, "wolf0-pre-drop", "fmap.pre_drop=8.0"),
+        "wolf0",
+    );
+    let (late, notes_late) = maps_and_notes(
+        &run_with(&mesh, "wolf0-no-pre-drop", "fmap.pre_drop=0.0"),
+        "wolf0",
+    );
+    assert!(
+        notes_early.contains("dropped before refinement"),
+        "{notes_early}"
+    );
+    assert!(
+        !notes_late.contains("before refinement") && notes_late.contains("dropped: above"),
+        "refined, the map is dropped after its refinement: {notes_late}"
+    );
+    same_maps("wolf0 with the far map refined", &early, &late);
 }
 
 #[test]

@@ -9,7 +9,7 @@ use crate::vote::Votes;
 
 stage!(
     /// The `fmap` stage.
-    FmapStage(FmapOptions) = "fmap" v 16,
+    FmapStage(FmapOptions) = "fmap" v 17,
     [mesh: Mesh, spectrum: Spectrum, embedding: Embedding, votes: Votes] -> symmetries: Symmetries,
     check, compute,
     "functional map per symmetry (least squares + ZoomOut for the global one, grown regions for partial ones)"
@@ -33,6 +33,7 @@ fn check(opts: &mut FmapOptions) -> Result<(), ParamsError> {
         ("zoomout.same_start", z.same_start),
         ("partial_mu", opts.partial_mu),
         ("promote_ratio", opts.promote_ratio),
+        ("pre_drop", opts.pre_drop),
     ] {
         non_negative(field, x)?;
     }

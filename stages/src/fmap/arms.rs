@@ -11,7 +11,7 @@
 //!
 //! `d` the biharmonic distance (Lipman et al. 2010), indices mod `n`. The landmarks' order
 //! around the body gives the sense of the turn, so `R` keeps the orientation. The pairs
-//! `(x, R(x))` of the samples seed one directed ZoomOut (`zoomout::dense_map`); whether its
+//! `(x, R(x))` of the samples seed one directed ZoomOut (`start::dense_map`); whether its
 //! map is kept is decided in `symmetries.rs`.
 //!
 //! - **Centre**: the sample with the least sum of distances to the others (the medoid).

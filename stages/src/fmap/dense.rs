@@ -1,7 +1,7 @@
 //! The dense part of ZoomOut (`zoomout.rs`): from a chosen selection run on the samples, the
 //! samples' run on to `k_final`, the map on every vertex, and the dense iterations at the sizes
 //! `dense_sizes` with their priors (orthogonal or involutive `C`, Laplacian-commutativity
-//! damping). One call per refined start; [`super::zoomout::dense_map`] chooses among them.
+//! damping). One call per refined start; [`super::start::dense_map`] chooses among them.
 
 use rayon::prelude::*;
 

@@ -10,6 +10,7 @@ mod orient;
 mod orientation;
 mod partial;
 pub(crate) mod rotations;
+mod start;
 mod symmetries;
 mod tear;
 mod zoomout;
@@ -27,8 +28,9 @@ pub use orientation::{
 pub(crate) use partial::probes;
 pub use partial::{distortion, partial_map, PartialMap, PartialOptions, PartialRegion};
 pub use rotations::{compose, return_error, rotation_order};
+pub use start::{dense_map, global_map, refine_start, select_start, Seed, Start};
 pub use symmetries::{
     symmetry_maps, vertex_areas, FmapOptions, Origin, Symmetries, SymmetryKind, SymmetryMap,
 };
 pub use tear::{torn_fraction, TEAR_LENGTH};
-pub use zoomout::{dense_map, euclidean_fps, global_map, DenseMap, PairSense, ZoomOutOptions};
+pub use zoomout::{euclidean_fps, DenseMap, PairSense, ZoomOutOptions};

@@ -9,7 +9,8 @@ use super::orient::{orientation_ops, OrientationOps};
 use super::orientation::{reversed_area_fraction, vertex_normals};
 use super::partial::{distortion, partial_map, probes, PartialOptions, PartialRegion};
 use super::rotations;
-use super::zoomout::{dense_map, DenseMap, PairSense, ZoomOutOptions};
+use super::start::{dense_map, refine_start, select_start, Seed, Start};
+use super::zoomout::{DenseMap, PairSense, ZoomOutOptions};
 use crate::bdm::Embedding;
 use crate::eigs::Spectrum;
 use crate::mesh::Mesh;
@@ -80,6 +81,15 @@ pub struct FmapOptions {
     /// (legs, head and tail) costs only the seed (15 ms on 52k vertices; a refined seed one
     /// more global map). Sensitivity: `docs/sensitivity.md` § Turns.
     pub arm_turns: bool,
+    /// A further voted global map whose start, chosen on the samples, is more than this
+    /// multiple of the first voted global map's distortion there (at least
+    /// `rotations::DISTORTION_FLOOR`) is dropped before its dense refinement, noted on the
+    /// first map; 0 refines them all. Such a map is dropped after refinement anyway (above
+    /// `rotations::MEMBER_DISTORTION` × the best dense one's) unless the refinement lowers its
+    /// distortion a lot: on the shared data the highest start ratio of a kept map is 4.4
+    /// (refined from 0.078 to 0.034), so 8 is about twice that; the maps it drops there start
+    /// at 9.8–19.2. Sensitivity: `docs/sensitivity.md` § Further global maps.
+    pub pre_drop: f64,
 }
 
 impl Default for FmapOptions {
@@ -93,6 +103,7 @@ impl Default for FmapOptions {
             promote_coverage: 0.4,
             extrinsic_seeds: 0,
             arm_turns: true,
+            pre_drop: 8.0,
         }
     }
 }
@@ -178,8 +189,22 @@ struct Shape<'a> {
     orient: Option<&'a OrientationOps>,
 }
 
-impl Shape<'_> {
-    /// The dense map seeded by `pairs` (`zoomout::dense_map`).
+impl<'a> Shape<'a> {
+    /// What `zoomout` makes a dense map of: this shape and `pairs`.
+    fn seed(&self, pairs: &'a [[u32; 2]], sense: PairSense, opts: &'a ZoomOutOptions) -> Seed<'a> {
+        Seed {
+            mesh: self.mesh,
+            spec: self.spec,
+            emb: self.emb,
+            mass: self.mass,
+            pairs,
+            sense,
+            orient: self.orient,
+            opts,
+        }
+    }
+
+    /// The dense map seeded by `pairs` (`start::dense_map`).
     fn dense(&self, pairs: &[[u32; 2]], sense: PairSense, opts: &ZoomOutOptions) -> DenseMap {
         dense_map(
             self.mesh,
@@ -222,14 +247,27 @@ pub fn symmetry_maps(
         .collect();
     // Groups are independent: mapped in parallel (each result depends on its group only).
     use rayon::prelude::*;
-    let maps = votes
+    // Global groups first choose their starts on the samples; a further one far less
+    // isometric there than the first is dropped before its dense refinement.
+    let starts: Vec<Option<Start>> = votes
         .groups
         .par_iter()
+        .map(|g| {
+            g.global
+                .then(|| select_start(&shape.seed(&g.pairs, PairSense::Swap, &opts.zoomout)))
+        })
+        .collect();
+    let (starts, early) = drop_before_refinement(emb, starts, opts.pre_drop);
+    let maps: Vec<Option<SymmetryMap>> = votes
+        .groups
+        .par_iter()
+        .zip(starts.into_par_iter())
         .enumerate()
-        .map(|(i, g)| {
+        .map(|(i, (g, start))| {
             let t0 = std::time::Instant::now();
             let out = if g.global {
-                let d = shape.dense(&g.pairs, PairSense::Swap, &opts.zoomout);
+                let seed = shape.seed(&g.pairs, PairSense::Swap, &opts.zoomout);
+                let d = refine_start(&seed, start?);
                 SymmetryMap::global(d, Origin::Vote, g.pairs.clone(), g.support)
             } else {
                 let p = partial_map(emb, &graph, &g.pairs, &cell, &opts.partial);
@@ -278,10 +316,16 @@ pub fn symmetry_maps(
                 seconds = t0.elapsed().as_secs_f64(),
                 "fmap group"
             );
-            out
+            Some(out)
         })
         .collect();
-    let mut maps: Vec<SymmetryMap> = maps;
+    let mut maps: Vec<SymmetryMap> = maps.into_iter().flatten().collect();
+    if let Some(first) = maps
+        .iter_mut()
+        .find(|m| m.kind == SymmetryKind::Global && m.origin == Origin::Vote)
+    {
+        first.notes.extend(early);
+    }
     drop_far_globals(emb, &mut maps);
     promote_whole_partial(shape, &mut maps, opts);
     if opts.extrinsic_seeds > 0 {
@@ -293,6 +337,46 @@ pub fn symmetry_maps(
     rotations::close_group(mesh, emb, &mut maps);
     rotations::classify(mesh, emb, &mut maps);
     Symmetries { n_verts: n, maps }
+}
+
+/// Drops the further voted global groups' starts (`starts[i]`, `None` for a partial group)
+/// whose distortion on the samples is above `factor` × the first global group's (at least
+/// [`rotations::DISTORTION_FLOOR`]), before they are refined; returns the starts left and a
+/// note per drop. Nothing is dropped when `factor` is 0 or the first start is a part identity
+/// (fixing more than [`SEED_MAX_FIXED`] of its probes: too isometric to measure others by).
+fn drop_before_refinement(
+    emb: &Embedding,
+    mut starts: Vec<Option<Start>>,
+    factor: f64,
+) -> (Vec<Option<Start>>, Vec<String>) {
+    let mut notes = Vec::new();
+    let Some(first) = starts.iter().position(Option::is_some) else {
+        return (starts, notes);
+    };
+    let reference = starts[first]
+        .as_ref()
+        .map(|s| (s.distortion(), s.fixed_fraction(emb, FIXED_RADIUS)));
+    let Some((d0, fixed0)) = reference else {
+        return (starts, notes);
+    };
+    let bound = factor * d0.max(rotations::DISTORTION_FLOOR);
+    for (i, slot) in starts.iter_mut().enumerate().skip(first + 1) {
+        let Some(d) = slot.as_ref().map(Start::distortion) else {
+            continue;
+        };
+        if factor > 0.0 && fixed0 <= SEED_MAX_FIXED && d > bound {
+            *slot = None;
+            let note = format!(
+                "the further voted global map of group {i} dropped before refinement: its \
+                 start's distortion on the samples, {d:.4}, is above {factor} × the first \
+                 one's ({:.4}, pre_drop)",
+                d0.max(rotations::DISTORTION_FLOOR)
+            );
+            tracing::info!("{note}");
+            notes.push(note);
+        }
+    }
+    (starts, notes)
 }
 
 /// Drops the voted global maps after the first group's that are far less isometric than the

@@ -1,0 +1,452 @@
+//! The two halves of a global symmetry's dense map (`zoomout.rs` has the method): the start
+//! chosen on the samples among the `k_init` runs ([`select_start`]), then its dense
+//! refinement, with the other starts tried when the map tears ([`refine_start`]). Split so
+//! that the `fmap` stage can compare the global groups' starts before refining any
+//! (`FmapOptions::pre_drop`).
+
+use rayon::prelude::*;
+
+use super::dense::{refine, Refine};
+use super::orient::OrientationOps;
+use super::orientation::{reversed_fraction, sample_triangles, vertex_normals};
+use super::partial::probes;
+use super::tear::{torn_fraction, TEAR_LENGTH};
+use super::zoomout::{
+    euclidean_fps, fit_pairs, start_orientation, zoomout_on_samples, Candidate, DenseMap,
+    PairSense, ZoomOutOptions, KEEPS, REVERSES, TEAR_GAIN,
+};
+use crate::bdm::Embedding;
+use crate::eigs::Spectrum;
+use crate::geodesic::EdgeGraph;
+use crate::mesh::Mesh;
+
+/// The dense map of the symmetry that swaps each `pairs[i][0] ↔ pairs[i][1]`.
+/// `mass` `(n_verts,)` weighs the final fit. With `opts.orient > 0` the orientation operators are
+/// built here, as the `fmap` stage builds them once per mesh.
+pub fn global_map(
+    mesh: &Mesh,
+    spec: &Spectrum,
+    emb: &Embedding,
+    mass: &[f64],
+    pairs: &[[u32; 2]],
+    opts: &ZoomOutOptions,
+) -> DenseMap {
+    let kf = opts.k_final.max(opts.select_at);
+    let ops = (opts.orient > 0.0).then(|| super::orient::orientation_ops(mesh, spec, kf));
+    dense_map(
+        mesh,
+        spec,
+        emb,
+        mass,
+        pairs,
+        PairSense::Swap,
+        ops.as_ref(),
+        opts,
+    )
+}
+
+/// The dense map seeded by `pairs` read as `sense` says. A [`PairSense::Directed`] seed is a
+/// rotation's: no reflection is preferred to it (`prefer_reflection`) and its fits are
+/// projected on the orthogonal matrices, never the involutions. `orient` holds the
+/// orientation operators at `k_final` or more (`orient.rs`), used when `opts.orient > 0`.
+#[allow(clippy::too_many_arguments)]
+pub fn dense_map(
+    mesh: &Mesh,
+    spec: &Spectrum,
+    emb: &Embedding,
+    mass: &[f64],
+    pairs: &[[u32; 2]],
+    sense: PairSense,
+    orient: Option<&OrientationOps>,
+    opts: &ZoomOutOptions,
+) -> DenseMap {
+    let seed = Seed {
+        mesh,
+        spec,
+        emb,
+        mass,
+        pairs,
+        sense,
+        orient,
+        opts,
+    };
+    refine_start(&seed, select_start(&seed))
+}
+
+/// What a dense map is made from: the shape, the seed pairs and the options.
+#[derive(Clone, Copy)]
+pub struct Seed<'a> {
+    /// The mesh.
+    pub mesh: &'a Mesh,
+    /// Its spectrum.
+    pub spec: &'a Spectrum,
+    /// Its biharmonic embedding.
+    pub emb: &'a Embedding,
+    /// Lumped vertex areas summing to 1, `(n_verts,)`.
+    pub mass: &'a [f64],
+    /// The seed pairs.
+    pub pairs: &'a [[u32; 2]],
+    /// How the pairs read.
+    pub sense: PairSense,
+    /// Orientation operators at `k_final` or more, when the term is on.
+    pub orient: Option<&'a OrientationOps>,
+    /// ZoomOut's options.
+    pub opts: &'a ZoomOutOptions,
+}
+
+/// The vertex normals and the samples' triangles of the orientation tests (`orientation.rs`).
+type Triangles = (Vec<[f64; 3]>, Vec<Option<[u32; 2]>>);
+
+/// The start chosen on the samples ([`select_start`]), before the dense refinement
+/// ([`refine_start`]).
+pub struct Start {
+    samples: Vec<u32>,
+    starts: Vec<usize>,
+    runs: Vec<Candidate>,
+    best: usize,
+    reversed: Option<Vec<f64>>,
+    triangles: Option<Triangles>,
+    k_sel: usize,
+    notes: Vec<String>,
+}
+
+impl Start {
+    /// The isometric distortion of the chosen start's map of the samples (biharmonic, over
+    /// the diameter, on 200 probe samples: the measure of `whole_distortion`).
+    pub fn distortion(&self) -> f64 {
+        self.runs[self.best].distortion
+    }
+
+    /// Fraction of the chosen start's probe samples sent within `radius` × diameter of
+    /// themselves (a part identity fixes much of the shape).
+    pub fn fixed_fraction(&self, emb: &Embedding, radius: f64) -> f64 {
+        let t = &self.runs[self.best].t_s;
+        let probe: Vec<usize> = probes(&(0..self.samples.len() as u32).collect::<Vec<_>>(), 200)
+            .into_iter()
+            .map(|i| i as usize)
+            .collect();
+        let fixed = probe
+            .iter()
+            .filter(|&&i| {
+                let (v, w) = (self.samples[i], self.samples[t[i] as usize]);
+                emb.dist(v as usize, w as usize) < radius * emb.diameter
+            })
+            .count();
+        fixed as f64 / probe.len().max(1) as f64
+    }
+}
+
+/// Runs ZoomOut on the samples from every `k_init` and chooses the start to refine (the
+/// first half of [`dense_map`]).
+pub fn select_start(seed: &Seed<'_>) -> Start {
+    let Seed {
+        mesh,
+        spec,
+        emb,
+        pairs,
+        sense,
+        orient,
+        opts,
+        ..
+    } = *seed;
+    let directed = sense == PairSense::Directed;
+    let n = spec.n_verts;
+    let kf = opts.k_final.clamp(1, spec.k);
+    let step = opts.step.max(1);
+    let mut notes = Vec::new();
+    // The iterations' samples, with the voted pairs' vertices so the selection below can
+    // check them.
+    let mut samples: Vec<u32> = if n <= opts.samples {
+        (0..n as u32).collect()
+    } else {
+        euclidean_fps(mesh, opts.samples)
+    };
+    samples.extend(pairs.iter().flatten());
+    samples.sort_unstable();
+    samples.dedup();
+    let mut starts: Vec<usize> = opts.k_init.iter().map(|&k| k.clamp(1, kf)).collect();
+    starts.sort_unstable();
+    starts.dedup();
+    if starts.is_empty() {
+        starts.push(kf.min(8));
+    }
+    let k_sel = opts.select_at.clamp(1, kf);
+    let ops = orient.filter(|o| opts.orient > 0.0 && kf <= o.k);
+    let t0 = std::time::Instant::now();
+    // The starts are independent runs: in parallel (each result depends on its start only).
+    let runs: Vec<Candidate> = starts
+        .par_iter()
+        .map(|&k0| {
+            let term = ops.map(|t| {
+                let o = start_orientation(spec, pairs, sense, k0, opts.mu, t);
+                (t, opts.orient, o)
+            });
+            let c0 = fit_pairs(spec, pairs, sense, k0, opts.mu, term);
+            zoomout_on_samples(
+                spec,
+                emb,
+                &samples,
+                pairs,
+                sense,
+                c0,
+                k0,
+                k_sel.max(k0),
+                step,
+                term,
+            )
+        })
+        .collect();
+    // The smallest start is preferred (low-frequency fits are the most robust on humans); a
+    // larger one replaces it only when its score is lower by more than `switch_margin`.
+    let mut best = 0;
+    for (i, r) in runs.iter().enumerate().skip(1) {
+        if r.score() < (1.0 - opts.switch_margin) * runs[best].score() {
+            best = i;
+        }
+    }
+    // The orientation tests' vertex normals and sample triangles, for a reflection's seeds
+    // (a directed seed is a turn: nothing to prefer, no involution to test for).
+    let triangles = (!directed).then(|| (vertex_normals(mesh), sample_triangles(mesh, &samples)));
+    // The runs' reversed fractions, when a reflection may be preferred.
+    let mut reversed: Option<Vec<f64>> = None;
+    if let Some((normals, tri)) = triangles
+        .as_ref()
+        .filter(|_| opts.prefer_reflection > 0.0 && runs.len() > 1)
+    {
+        let rev: Vec<f64> = runs
+            .iter()
+            .map(|r| reversed_fraction(mesh, normals, &samples, tri, &r.t_s))
+            .collect();
+        let reversed = reversed.insert(rev);
+        if reversed[best] < KEEPS {
+            let alternative = (0..runs.len())
+                .filter(|&i| {
+                    reversed[i] > REVERSES
+                        && runs[i].score() <= opts.prefer_reflection * runs[best].score()
+                })
+                .min_by(|&i, &j| runs[i].score().total_cmp(&runs[j].score()));
+            if let Some(i) = alternative {
+                notes.push(format!(
+                    "k_init {} keeps the orientation (reverses {:.2} of the sample triangles): \
+                     k_init {} reverses {:.2} and is taken instead (prefer_reflection {})",
+                    starts[best], reversed[best], starts[i], reversed[i], opts.prefer_reflection
+                ));
+                tracing::info!(
+                    from = starts[best],
+                    to = starts[i],
+                    "a reflection preferred over an orientation-keeping map"
+                );
+                best = i;
+            }
+        }
+    }
+    notes.push(format!(
+        "zoomout k_init {:?} → {k_sel} (selection) → {kf}, step {step}, on {} samples; pair violation + distortion {:?}; chose k_init {}",
+        starts,
+        samples.len(),
+        runs.iter().map(|r| (r.score() * 1e4).round() / 1e4).collect::<Vec<_>>(),
+        starts[best]
+    ));
+    tracing::debug!(
+        seconds = t0.elapsed().as_secs_f64(),
+        "zoomout selection runs"
+    );
+    Start {
+        samples,
+        starts,
+        runs,
+        best,
+        reversed,
+        triangles,
+        k_sel,
+        notes,
+    }
+}
+
+/// Refines the chosen start to the dense map, trying the other starts when it tears (the
+/// second half of [`dense_map`]).
+pub fn refine_start(seed: &Seed<'_>, start: Start) -> DenseMap {
+    let Seed {
+        mesh,
+        spec,
+        emb,
+        mass,
+        pairs,
+        sense,
+        orient,
+        opts,
+    } = *seed;
+    let Start {
+        samples,
+        starts,
+        runs,
+        best,
+        reversed,
+        triangles,
+        k_sel,
+        mut notes,
+    } = start;
+    let kf = opts.k_final.clamp(1, spec.k);
+    let ops = orient.filter(|o| opts.orient > 0.0 && kf <= o.k);
+    let mut runs: Vec<Option<Candidate>> = runs.into_iter().map(Some).collect();
+    let chosen = runs[best].take().expect("one candidate at least");
+    let chosen_t_s = chosen.t_s.clone();
+    let chosen_c = chosen.c.clone();
+    let ctx = Refine {
+        mesh,
+        spec,
+        emb,
+        mass,
+        samples: &samples,
+        triangles: triangles
+            .as_ref()
+            .map(|(n, t)| (n.as_slice(), t.as_slice())),
+        graph: &EdgeGraph::new(mesh),
+        pairs,
+        sense,
+        ops,
+        opts,
+    };
+    let out = refine(&ctx, chosen, k_sel.max(starts[best]), &mut notes);
+    let mut out = if opts.tear > 0.0 {
+        let others = Others {
+            runs,
+            starts: &starts,
+            chosen: best,
+            chosen_t_s: &chosen_t_s,
+            chosen_c: &chosen_c,
+            reversed: reversed.as_deref(),
+            k_sel,
+        };
+        least_torn(&ctx, out, others, &mut notes)
+    } else {
+        out
+    };
+    out.notes = notes;
+    out
+}
+
+/// The selection runs not refined yet, for [`least_torn`].
+struct Others<'a> {
+    /// The selection runs; the chosen one's slot is empty.
+    runs: Vec<Option<Candidate>>,
+    /// Their `k_init` sizes.
+    starts: &'a [usize],
+    /// Index of the chosen run.
+    chosen: usize,
+    /// The chosen run's samples' map.
+    chosen_t_s: &'a [u32],
+    /// The chosen run's `C` (`(k_sel, k_sel)`, column-major).
+    chosen_c: &'a [f64],
+    /// The runs' reversed fractions of the sample triangles, when measured.
+    reversed: Option<&'a [f64]>,
+    /// Size at which the runs were compared.
+    k_sel: usize,
+}
+
+/// `out` (the chosen start's dense map), or the map of another start that tears less than
+/// [`TEAR_GAIN`] of it, when `out` tears more than `zoomout.tear` of the edges (`tear.rs`).
+/// Each other start whose samples' map differs, and whose `C` moved at least
+/// `zoomout.same_start` from the chosen one's, is refined in turn (a reflection's only by
+/// starts that reverse the orientation too); the least torn map is kept. What was done is
+/// appended to `notes`.
+fn least_torn(
+    ctx: &Refine<'_>,
+    mut out: DenseMap,
+    others: Others<'_>,
+    notes: &mut Vec<String>,
+) -> DenseMap {
+    let torn = torn_fraction(ctx.mesh, &out.map, TEAR_LENGTH);
+    if torn <= ctx.opts.tear {
+        return out;
+    }
+    let Others {
+        runs,
+        starts,
+        chosen,
+        chosen_t_s,
+        chosen_c,
+        reversed,
+        k_sel,
+    } = others;
+    let mut kept = torn;
+    let mut tried = Vec::new();
+    for (i, r) in runs.into_iter().enumerate() {
+        let Some(r) = r else { continue };
+        let reflection_kept = reversed.is_none_or(|k| k[i] > REVERSES || k[chosen] <= REVERSES);
+        if r.t_s == chosen_t_s || !reflection_kept {
+            continue;
+        }
+        let moved = c_distance(&r.c, chosen_c);
+        if moved < ctx.opts.same_start {
+            tried.push(format!(
+                "k_init {} not refined: its C moved {moved:.3}",
+                starts[i]
+            ));
+            continue;
+        }
+        let mut alt_notes = Vec::new();
+        let alt = refine(ctx, r, k_sel.max(starts[i]), &mut alt_notes);
+        let t = torn_fraction(ctx.mesh, &alt.map, TEAR_LENGTH);
+        tried.push(format!(
+            "k_init {} (C moved {moved:.3}) refined, tears {t:.4}",
+            starts[i]
+        ));
+        if t < TEAR_GAIN * kept {
+            kept = t;
+            out = alt;
+            notes.push(format!(
+                "k_init {} taken instead: its map tears {t:.4}",
+                starts[i]
+            ));
+            notes.extend(alt_notes);
+        }
+    }
+    notes.push(format!(
+        "the map tears {torn:.4} of the edges (above tear {}): {}; kept the one that tears {kept:.4}",
+        ctx.opts.tear,
+        if tried.is_empty() {
+            "no other start to refine".to_string()
+        } else {
+            format!("other starts: {}", tried.join(", "))
+        }
+    ));
+    tracing::info!(torn, kept, "a torn map: other ZoomOut starts refined");
+    out
+}
+
+/// `‖a − b‖_F / √k` for two `(k, k)` matrices of the same size (any order), or infinity when
+/// their sizes differ.
+fn c_distance(a: &[f64], b: &[f64]) -> f64 {
+    if a.len() != b.len() || a.is_empty() {
+        return f64::INFINITY;
+    }
+    let k = (a.len() as f64).sqrt();
+    let ss: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+    ss.sqrt() / k.sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn c_distance_is_the_root_mean_square_entry_change_on_the_scale_of_an_orthogonal_c() {
+        let k = 36;
+        let eye: Vec<f64> = (0..k * k)
+            .map(|i| f64::from(u8::from(i % (k + 1) == 0)))
+            .collect();
+        let minus: Vec<f64> = eye.iter().map(|x| -x).collect();
+        assert_eq!(c_distance(&eye, &eye), 0.0);
+        // I and −I, the two orthogonal maps farthest apart: every diagonal entry moves by 2.
+        assert!((c_distance(&eye, &minus) - 2.0).abs() < 1e-12);
+        // A swap of two basis functions moves four entries by 1: √4 / √k.
+        let mut swap = eye.clone();
+        swap[0] = 0.0;
+        swap[k + 1] = 0.0;
+        swap[1] = 1.0;
+        swap[k] = 1.0;
+        assert!((c_distance(&eye, &swap) - 2.0 / (k as f64).sqrt()).abs() < 1e-12);
+        assert_eq!(c_distance(&eye, &eye[..(k - 1) * (k - 1)]), f64::INFINITY);
+    }
+}
