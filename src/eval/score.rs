@@ -171,7 +171,6 @@ impl Scorer {
                     near_exact(mesh, g, b, radius, f);
                 }
             });
-
         Ok(Self {
             pairs: chosen,
             orbits: orbits.to_vec(),
@@ -269,9 +268,13 @@ fn bracket(mesh: &Mesh, graph: &EdgeGraph, b: u32, f: &mut [f64]) {
     let along_edges = dijkstra(graph, &[b]);
     let p = mesh.positions[b as usize];
     for ((d, q), &e) in f.iter_mut().zip(&mesh.positions).zip(&along_edges) {
-        let straight = (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>().sqrt();
-        *d = d.max(straight).min(e);
+        *d = d.max(chord(p, *q)).min(e);
     }
+}
+
+/// The straight segment's length between two points (mesh units): no geodesic is shorter.
+fn chord(p: [f64; 3], q: [f64; 3]) -> f64 {
+    (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>().sqrt()
 }
 
 /// Replaces the field `f` from vertex `b` within `radius` (mesh units) by the Steiner graph's
@@ -281,9 +284,7 @@ fn near_exact(mesh: &Mesh, graph: &SteinerGraph, b: u32, radius: f64, f: &mut [f
     let p = mesh.positions[b as usize];
     for (v, d) in graph.distances_within(b, radius).into_iter().enumerate() {
         if d.is_finite() {
-            let q = mesh.positions[v];
-            let straight = (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>().sqrt();
-            f[v] = d.max(straight);
+            f[v] = d.max(chord(p, mesh.positions[v]));
         }
     }
 }
@@ -324,7 +325,7 @@ mod tests {
             let along = dijkstra(&graph, &[b]);
             let q = mesh.positions[b as usize];
             for (v, p) in mesh.positions.iter().enumerate() {
-                let straight = (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>().sqrt();
+                let straight = chord(*p, q);
                 assert!(
                     f[v] >= straight - 1e-12 && f[v] <= along[v] + 1e-12,
                     "vertex {v}"
