@@ -33,44 +33,24 @@ pub fn global_map(
 ) -> DenseMap {
     let kf = opts.k_final.max(opts.select_at);
     let ops = (opts.orient > 0.0).then(|| super::orient::orientation_ops(mesh, spec, kf));
-    dense_map(
+    dense_map(&Seed {
         mesh,
         spec,
         emb,
         mass,
         pairs,
-        PairSense::Swap,
-        ops.as_ref(),
+        sense: PairSense::Swap,
+        orient: ops.as_ref(),
         opts,
-    )
+    })
 }
 
-/// The dense map seeded by `pairs` read as `sense` says. A [`PairSense::Directed`] seed is a
-/// rotation's: no reflection is preferred to it (`prefer_reflection`) and its fits are
-/// projected on the orthogonal matrices, never the involutions. `orient` holds the
+/// The dense map of `seed`, its pairs read as `seed.sense` says. A [`PairSense::Directed`]
+/// seed is a rotation's: no reflection is preferred to it (`prefer_reflection`) and its fits
+/// are projected on the orthogonal matrices, never the involutions. `seed.orient` holds the
 /// orientation operators at `k_final` or more (`orient.rs`), used when `opts.orient > 0`.
-#[allow(clippy::too_many_arguments)]
-pub fn dense_map(
-    mesh: &Mesh,
-    spec: &Spectrum,
-    emb: &Embedding,
-    mass: &[f64],
-    pairs: &[[u32; 2]],
-    sense: PairSense,
-    orient: Option<&OrientationOps>,
-    opts: &ZoomOutOptions,
-) -> DenseMap {
-    let seed = Seed {
-        mesh,
-        spec,
-        emb,
-        mass,
-        pairs,
-        sense,
-        orient,
-        opts,
-    };
-    refine_start(&seed, select_start(&seed))
+pub fn dense_map(seed: &Seed<'_>) -> DenseMap {
+    refine_start(seed, select_start(seed))
 }
 
 /// What a dense map is made from: the shape, the seed pairs and the options.

@@ -9,7 +9,7 @@ use super::orient::{orientation_ops, OrientationOps};
 use super::orientation::{reversed_area_fraction, vertex_normals};
 use super::partial::{distortion, partial_map, probes, PartialOptions, PartialRegion};
 use super::rotations;
-use super::start::{refine_start, select_start, Seed, Start};
+use super::start::{dense_map, refine_start, select_start, Seed, Start};
 use super::zoomout::{DenseMap, PairSense, ZoomOutOptions};
 use crate::bdm::Embedding;
 use crate::eigs::Spectrum;
@@ -206,8 +206,7 @@ impl<'a> Shape<'a> {
 
     /// The dense map seeded by `pairs` (as `start::dense_map`).
     fn dense(&self, pairs: &[[u32; 2]], sense: PairSense, opts: &ZoomOutOptions) -> DenseMap {
-        let seed = self.seed(pairs, sense, opts);
-        refine_start(&seed, select_start(&seed))
+        dense_map(&self.seed(pairs, sense, opts))
     }
 }
 
