@@ -25,6 +25,11 @@ Error of a pair (a, b): the geodesic distance from map(a) to b over sqrt(area) (
 edge: near exact, never below the true distance); beyond, by the heat method, clamped between
 the straight segment and the edge path. A shape fails when fewer than 99% of its pairs are under 0.25.
 
+The ground truth is checked too: a pair whose target lies, in the median, more than
+--truth-tear (0.25) from the targets of the pairs with sources within --exact-radius of its
+source is torn in the ground truth (dense sets only). Such pairs are counted, and the mean
+without them is printed beside the mean over all pairs, which stays the headline figure.
+
 Examples:
   symflow run default ../shared/data/tosca_5k/meshes --out runs/tosca
   symflow eval runs/tosca
@@ -59,6 +64,10 @@ pub struct EvalArgs {
     /// Radius around each target, over sqrt(area), measured on the Steiner graph.
     #[arg(long, default_value_t = 0.05, value_name = "R")]
     pub exact_radius: f64,
+    /// Distance (over sqrt(area)) at which a ground-truth pair counts as torn from its
+    /// neighbours; 0 turns the check off.
+    #[arg(long, default_value_t = 0.25, value_name = "D")]
+    pub truth_tear: f64,
 }
 
 /// The evaluation kept in the run folder (what `--format json` prints), read by `report`.
@@ -86,6 +95,7 @@ pub fn run(args: &EvalArgs, par: Par) -> anyhow::Result<bool> {
         max_pairs: args.max_pairs,
         steiner_points: args.steiner_points,
         exact_radius: args.exact_radius,
+        truth_tear: args.truth_tear,
         ..Default::default()
     };
     let mut evals = Vec::with_capacity(items.len());
@@ -237,6 +247,20 @@ fn table(evals: &[ItemEval], sums: &[DatasetSummary]) -> String {
             } else {
                 String::new()
             }
+        );
+    }
+    for d in sums.iter().filter(|d| !d.truth_torn.is_empty()) {
+        let items = d
+            .truth_torn
+            .iter()
+            .map(|(n, t)| format!("{n} ({t})"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let _ = writeln!(
+            s,
+            "{}: the ground truth itself tears at pairs of {items}; mean error without them {}",
+            d.dataset,
+            num(d.mean_error_untorn)
         );
     }
     s

@@ -7,6 +7,7 @@ mod repeat;
 mod run_dir;
 mod score;
 mod summary;
+mod tears;
 mod truth;
 
 pub use plot::{line_plot, Line, PlotError, PlotSpec};
@@ -17,6 +18,7 @@ pub use run_dir::{
 };
 pub use score::{score_map, Score, ScoreError, ScoreOptions, Scorer};
 pub use summary::{summarize, DatasetSummary};
+pub use tears::{torn_pairs, MIN_NEIGHBOURS};
 pub use truth::{
     detect_base, full_map_truth, ground_truth_beside, ground_truth_in, GroundTruth, TruthError,
     TruthFormat,

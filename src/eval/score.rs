@@ -14,12 +14,17 @@
 //! method errs most, the field is replaced by the distance on a Steiner graph (points inside
 //! every edge, joined across each face), an upper bound that converges to the exact polyhedral
 //! geodesic. On TOSCA 5k the clamped heat figure was 0.5 % under it (0.0082 against 0.00825).
+//!
+//! The ground truth is checked where it is dense: pairs it tears from their neighbours
+//! (`tears.rs`) are counted, and a mean without them is kept beside the mean over all pairs.
 
 use faer::Par;
 use rayon::prelude::*;
 use serde::Serialize;
 use symflow_stages::geodesic::{dijkstra, EdgeGraph, HeatGeodesics, HeatOptions, SteinerGraph};
 use symflow_stages::mesh::Mesh;
+
+use super::tears::torn_pairs;
 
 /// Scoring parameters.
 #[derive(Clone, Debug)]
@@ -35,8 +40,16 @@ pub struct ScoreOptions {
     /// Within `exact_radius` × √area of each target, distances are measured on a Steiner graph
     /// with this many points inside each edge (near exact, see [`SteinerGraph`]); 0 turns it off.
     pub steiner_points: usize,
-    /// The radius (over √area) of that near-exact measurement around each target.
+    /// The radius (over √area) of that near-exact measurement around each target, and of the
+    /// neighbourhood a pair's source is compared with in the ground-truth tear check.
     pub exact_radius: f64,
+    /// A pair is *torn in the ground truth* when the pairs whose sources lie within
+    /// `exact_radius` of its source send them, in the median, farther than this (over √area)
+    /// from its target (`tears.rs`); 0 turns the check off. Such pairs are counted and a mean
+    /// without them is reported beside the mean over all pairs, which stays the headline.
+    /// 0.25, the error at which a pair counts as failed: the ground truth there is as far from
+    /// continuous as a failed map.
+    pub truth_tear: f64,
 }
 
 impl ScoreOptions {
@@ -68,6 +81,7 @@ impl Default for ScoreOptions {
             orbit_tolerance: 0.25,
             steiner_points: 8,
             exact_radius: 0.05,
+            truth_tear: 0.25,
         }
     }
 }
@@ -87,6 +101,11 @@ pub struct Score {
     pub under: Vec<(f64, f64)>,
     /// Pairs whose source the map leaves undefined (−1), counted as error ∞.
     pub unmapped: usize,
+    /// Pairs torn in the ground truth itself (`ScoreOptions::truth_tear`): a property of the
+    /// ground truth, the same for every map of the mesh.
+    pub truth_torn: usize,
+    /// The mean over the pairs not torn in the ground truth (`mean` when none is).
+    pub mean_untorn: f64,
 }
 
 impl Score {
@@ -122,6 +141,8 @@ pub struct Scorer {
     /// Sorted distinct targets; `fields[i]` is the distance to `targets[i]`, `(n_verts,)`.
     targets: Vec<u32>,
     fields: Vec<Vec<f64>>,
+    /// `pairs[k]` is torn in the ground truth (`tears.rs`).
+    torn: Vec<bool>,
     scale: f64,
     opts: ScoreOptions,
 }
@@ -171,11 +192,26 @@ impl Scorer {
                     near_exact(mesh, g, b, radius, f);
                 }
             });
+        let torn = if opts.truth_tear > 0.0 && radius > 0.0 {
+            // Neighbourhoods along the edges: membership needs no near-exact distance, and
+            // the edge graph's discs cost a small part of the Steiner graph's.
+            let field = |b: u32| &fields[targets.binary_search(&b).expect("a target")];
+            torn_pairs(
+                &SteinerGraph::new(mesh, 0),
+                &chosen,
+                radius,
+                opts.truth_tear * mesh.area().sqrt(),
+                |b, c| field(b)[c as usize],
+            )
+        } else {
+            vec![false; chosen.len()]
+        };
         Ok(Self {
             pairs: chosen,
             orbits: orbits.to_vec(),
             targets,
             fields,
+            torn,
             scale: mesh.area().sqrt(),
             opts: opts.clone(),
         })
@@ -209,6 +245,12 @@ impl Scorer {
     /// Scores `map` (`(n_verts,)`, −1 = undefined).
     pub fn score(&self, map: &[i32]) -> Score {
         let mut errs = self.errors(map);
+        let untorn: Vec<f64> = errs
+            .iter()
+            .zip(&self.torn)
+            .filter(|(_, &t)| !t)
+            .map(|(&e, _)| e)
+            .collect();
         errs.sort_by(f64::total_cmp);
         let finite: Vec<f64> = errs.iter().copied().filter(|e| e.is_finite()).collect();
         let unmapped = errs.len() - finite.len();
@@ -230,6 +272,8 @@ impl Scorer {
                 .map(|&t| (t, errs.iter().filter(|&&e| e <= t).count() as f64 / n))
                 .collect(),
             unmapped,
+            truth_torn: errs.len() - untorn.len(),
+            mean_untorn: untorn.iter().sum::<f64>() / untorn.len().max(1) as f64,
         }
     }
 
@@ -384,5 +428,51 @@ mod tests {
             heat > 0.02,
             "the heat method alone was already exact: {heat}"
         );
+    }
+
+    /// A ground truth torn on an island (four sources sent across the square) costs a map
+    /// that follows the continuous mirror there: the mean over all pairs counts the island,
+    /// the mean without the torn pairs does not, and exactly the island's pairs are torn.
+    #[test]
+    fn pairs_torn_in_the_ground_truth_are_counted_and_left_out_of_the_second_mean() {
+        let n = 40u32;
+        let mesh = square_patch(n);
+        let id = |i: u32, j: u32| j * (n + 1) + i;
+        let island =
+            |v: u32| (10..=11).contains(&(v % (n + 1))) && (20..=21).contains(&(v / (n + 1)));
+        let mirror = |v: u32| id(n - v % (n + 1), v / (n + 1));
+        let pairs: Vec<(u32, u32)> = (0..mesh.n_verts() as u32)
+            .map(|v| {
+                (
+                    v,
+                    if island(v) {
+                        id(n - v % (n + 1), 0)
+                    } else {
+                        mirror(v)
+                    },
+                )
+            })
+            .collect();
+        let map: Vec<i32> = (0..mesh.n_verts() as u32)
+            .map(|v| mirror(v) as i32)
+            .collect();
+        let opts = ScoreOptions {
+            max_pairs: pairs.len(),
+            ..ScoreOptions::default()
+        };
+        let s = Scorer::new(&mesh, &pairs, &[], &opts, Par::Seq)
+            .unwrap()
+            .score(&map);
+        assert_eq!(s.truth_torn, 4);
+        assert!(s.mean_untorn < 1e-9, "{}", s.mean_untorn);
+        assert!(s.mean > 4.0 * 0.4 / pairs.len() as f64, "{}", s.mean);
+        let off = ScoreOptions {
+            truth_tear: 0.0,
+            ..opts
+        };
+        let s = Scorer::new(&mesh, &pairs, &[], &off, Par::Seq)
+            .unwrap()
+            .score(&map);
+        assert_eq!((s.truth_torn, s.mean_untorn), (0, s.mean));
     }
 }

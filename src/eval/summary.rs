@@ -25,6 +25,11 @@ pub struct DatasetSummary {
     pub mean_error: f64,
     /// Mean over scored items of the best symmetry's mean error over mapped pairs.
     pub best_mean_error: f64,
+    /// Mean over scored items of symmetry 0's mean error over the pairs not torn in the
+    /// ground truth (`ScoreOptions::truth_tear`); `mean_error` when no pair is torn.
+    pub mean_error_untorn: f64,
+    /// Items with pairs torn in the ground truth, with their count.
+    pub truth_torn: Vec<(String, usize)>,
     /// Items with fewer than 99 % of pairs under 0.25 (symmetry 0), with that fraction.
     pub failed_shapes: Vec<(String, f64)>,
     /// The mean cumulative curve of symmetry 0: `(threshold, mean fraction)`.
@@ -93,6 +98,18 @@ pub fn summarize(items: &[ItemEval]) -> Vec<DatasetSummary> {
                         .iter()
                         .map(|i| i.symmetry0.as_ref().expect("scored").score.mean),
                 ),
+                mean_error_untorn: mean(
+                    scored
+                        .iter()
+                        .map(|i| i.symmetry0.as_ref().expect("scored").score.mean_untorn),
+                ),
+                truth_torn: scored
+                    .iter()
+                    .filter_map(|i| {
+                        let t = i.symmetry0.as_ref().expect("scored").score.truth_torn;
+                        (t > 0).then(|| (i.item.clone(), t))
+                    })
+                    .collect(),
                 best_mean_error: mean(
                     scored
                         .iter()

@@ -261,6 +261,21 @@ fn saved_eval(run_dir: &Path) -> Option<(BTreeMap<String, f64>, Vec<DatasetSumma
             failed: d["failed"].as_u64().unwrap_or(0) as usize,
             mean_error: f(&d["mean_error"]),
             best_mean_error: f(&d["best_mean_error"]),
+            // Older evaluations have no tear check: their mean is the only one.
+            mean_error_untorn: d
+                .get("mean_error_untorn")
+                .map_or_else(|| f(&d["mean_error"]), f),
+            truth_torn: d["truth_torn"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .map(|p| {
+                    (
+                        p[0].as_str().unwrap_or("?").to_string(),
+                        p[1].as_u64().unwrap_or(0) as usize,
+                    )
+                })
+                .collect(),
             failed_shapes: d["failed_shapes"]
                 .as_array()
                 .into_iter()

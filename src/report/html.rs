@@ -256,6 +256,21 @@ pub fn index(
             );
         }
         b.push_str("</tbody></table>");
+        for d in datasets.iter().filter(|d| !d.truth_torn.is_empty()) {
+            let items: Vec<String> = d
+                .truth_torn
+                .iter()
+                .map(|(n, t)| format!("{} ({t} pairs)", esc(n)))
+                .collect();
+            let _ = write!(
+                b,
+                "<p>{}: the ground truth itself tears at {}; the mean error without those \
+                 pairs is {}.</p>",
+                esc(&d.dataset),
+                items.join(", "),
+                num(Some(d.mean_error_untorn).filter(|x| x.is_finite()), 4)
+            );
+        }
         let _ = write!(
             b,
             "<p>Symmetry 0's mean cumulative error curve per dataset.</p>{}",

@@ -105,10 +105,10 @@ struct Target {
 }
 
 impl Target {
-    fn check(&self) {
-        let Some(data) = data_dir(&format!("{} accuracy", self.folder)) else {
-            return;
-        };
+    /// Asserts the target (or the level reached) and the failures; the scores, or `None`
+    /// when the data is absent.
+    fn check(&self) -> Option<Vec<(String, Score)>> {
+        let data = data_dir(&format!("{} accuracy", self.folder))?;
         let (s, f) = scored_with_failures(&data, self.folder);
         assert_eq!(s.len(), self.meshes, "{}: meshes scored", self.folder);
         let mean = mean_of(&s);
@@ -142,6 +142,7 @@ impl Target {
             "{}: failed shapes {unexpected:?}",
             self.folder
         );
+        Some(s)
     }
 }
 
@@ -162,14 +163,28 @@ fn tosca_5k_mean_error_per_target_and_no_failed_shape() {
     // 0.0075 by the raw heat method, which met the target; 0.0082 with the scorer's fields
     // clamped into the bracket that holds the true geodesic; 0.00825 with short distances
     // measured on the Steiner graph (near exact).
-    Target {
+    let target = Target {
         folder: "tosca_5k/meshes",
         meshes: 13,
         target: 0.008,
         reached: Some(0.00825),
         failing: &[],
-    }
-    .check();
+    };
+    let Some(s) = target.check() else {
+        return;
+    };
+    // The ground truth itself tears on victoria1 only (`eval/tears.rs`: a patch of the hip
+    // sent ~1 √area from where the pairs around it go); over the pairs where it is continuous
+    // the target is met.
+    let torn: Vec<&str> = s
+        .iter()
+        .filter(|(_, s)| s.truth_torn > 0)
+        .map(|(n, _)| n.as_str())
+        .collect();
+    assert_eq!(torn, ["victoria1.off"]);
+    let untorn = s.iter().map(|(_, s)| s.mean_untorn).sum::<f64>() / s.len() as f64;
+    eprintln!("tosca_5k: mean error over the pairs the ground truth does not tear {untorn:.5}");
+    assert!(untorn <= 0.008, "{untorn}");
 }
 
 #[test]
