@@ -4,8 +4,8 @@
 //! absent, fails under `SYMFLOW_REQUIRE_DATA=1`.
 //!
 //! The issue's targets are asserted where met. Where they are not (the FAUST, TOSCA 5k and
-//! TOSCA high-res means; every SHREC'07 shape ≥ 99% under 0.25: teddy 162 fails), the test
-//! pins the level reached today so it cannot regress, and says so.
+//! TOSCA high-res means), the test pins the level reached today so it cannot regress, and
+//! says so.
 
 use crate::support::{json_vec, succeed, symflow};
 
@@ -226,17 +226,19 @@ fn tosca_noniso_5k_mean_error_under_0_020_and_no_failed_shape() {
 }
 
 #[test]
-fn shrec07_reflection_classes_meet_the_mean_target_and_only_teddy_162_fails() {
+fn shrec07_reflection_classes_meet_the_mean_target_with_no_failed_shape() {
     // Octopus (7) and table (8) have rotation orbits only: no reflection pairs to score.
-    // Teddy 162 fails (65 % under 0.25), with a low confidence; 177 passes since the WKS cut
-    // is 6 (`vote.descriptor_threshold`). Ant 81 passes since a torn map has the other ZoomOut
-    // starts refined (`zoomout.tear`; the mean was 0.0282 with 81 failing without it).
+    // Teddy 162 passes on a mirror seeded by a plane in space, tried because the vote found no
+    // reflection to trust (`fmap.unsure_seeds`), and named first by the rule's involution
+    // branch (`characterize/choice.rs`); it failed (65 % under 0.25) on the voted turn. 177
+    // passes since the WKS cut is 6 (`vote.descriptor_threshold`). Ant 81 passes since a torn
+    // map has the other ZoomOut starts refined (`zoomout.tear`).
     Target {
         folder: "shrec07_watertight/meshes",
         meshes: 21,
         target: 0.025,
         reached: None,
-        failing: &["162"],
+        failing: &[],
     }
     .check();
 }
@@ -397,8 +399,14 @@ fn face_sfm_dense_mirror_mean_error_under_0_001() {
     assert!(s[0].1.mean <= 0.001, "face mean error {:.4}", s[0].1.mean);
 }
 
+/// Teddy 162: the vote finds no reflection to trust, so mirror planes in space seed more
+/// maps (`fmap.unsure_seeds`), and symmetry 0 is the seeded one that follows the ground
+/// truth. It is not the least distorted reflection (a front ↔ back map is): the rule's
+/// involution branch (6) names it, within 2 × that distortion and much closer to its own
+/// inverse. Without the seeds symmetry 0 is the voted turn, which fails.
 #[test]
-fn shrec07_teddy_162_mirror_is_found_by_a_seed_but_is_not_the_most_isometric() {
+fn shrec07_teddy_162_symmetry_0_is_the_seeded_mirror_named_by_its_involution() {
+    use symflow::stages::characterize::{deciding_branch, ranked, CharacterizeOptions};
     let Some(data) = data_dir("shrec07 teddy 162") else {
         return;
     };
@@ -406,11 +414,6 @@ fn shrec07_teddy_162_mirror_is_found_by_a_seed_but_is_not_the_most_isometric() {
     let gt = ground_truth_beside(&f).unwrap().unwrap();
     let raw = read_mesh(&f, &ReadOptions::default()).unwrap();
     let (mesh, _) = clean(&raw, "162", &CleanOptions::default()).unwrap();
-    let mut opts = DetectOptions::default();
-    opts.fmap.extrinsic_seeds = 3;
-    let d = detect_symmetries(&mesh, &opts, faer::Par::rayon(2)).unwrap();
-    let plain = detect(&mesh);
-    assert_eq!(d.report.symmetries[0].map, plain.report.symmetries[0].map);
     let score = |map: &[i32]| {
         score_map(
             &mesh,
@@ -422,29 +425,85 @@ fn shrec07_teddy_162_mirror_is_found_by_a_seed_but_is_not_the_most_isometric() {
         .unwrap()
         .fraction_under(0.25)
     };
-    let globals: Vec<_> = d
+    let d = detect(&mesh);
+    let syms = &d.report.symmetries;
+    let s0 = &syms[0];
+    let under = score(&s0.map);
+    eprintln!(
+        "162: symmetry 0 ({:?}) distortion {:.4}, involution error {:.4}, {under:.3} under 0.25",
+        s0.origin, s0.distortion, s0.involution_error
+    );
+    assert_eq!(s0.origin, Origin::Extrinsic);
+    assert!(under >= 0.99, "{under}");
+    assert!(
+        syms.iter()
+            .flat_map(|s| &s.notes)
+            .any(|n| n.contains("unsure_seeds")),
+        "the fallback is not noted"
+    );
+    // The least distorted moving reflection comes after it by the involution branch.
+    let opts = CharacterizeOptions::default();
+    let r = ranked(syms, &opts);
+    let least = (1..syms.len())
+        .filter(|&i| {
+            let s = &syms[i];
+            s.kind == SymmetryKind::Global
+                && s.reversed >= 0.5
+                && s.order.is_none()
+                && s.fixed <= opts.max_fixed
+        })
+        .min_by(|&i, &j| syms[i].distortion.total_cmp(&syms[j].distortion))
+        .expect("another reflection");
+    assert!(syms[least].distortion < s0.distortion);
+    assert_eq!(
+        deciding_branch(r[0], r[least], &opts),
+        Some((6, std::cmp::Ordering::Less))
+    );
+    // Without the fallback no map follows the ground truth first.
+    let mut off = DetectOptions::default();
+    off.fmap.unsure_seeds = 0;
+    let plain = detect_symmetries(&mesh, &off, faer::Par::rayon(2)).unwrap();
+    let p0 = &plain.report.symmetries[0];
+    assert!(plain
         .report
         .symmetries
         .iter()
-        .filter(|s| s.kind == SymmetryKind::Global)
-        .collect();
-    let right: Vec<_> = globals.iter().filter(|s| score(&s.map) >= 0.99).collect();
-    assert!(
-        right.iter().any(|s| s.origin == Origin::Extrinsic),
-        "no seeded map follows the ground truth"
+        .all(|s| s.origin != Origin::Extrinsic));
+    assert!(score(&p0.map) < 0.99, "{}", score(&p0.map));
+}
+
+/// A galloping camel (no ground truth): the vote's only global map is a torn turn (it keeps
+/// the orientation), so mirror planes are tried, and symmetry 0 is a mirror seeded by one,
+/// reversing the orientation and nearly its own inverse. Without the fallback symmetry 0
+/// keeps the orientation.
+#[test]
+fn camel_gallop_08_symmetry_0_is_a_mirror_when_the_vote_found_only_a_turn() {
+    let Some(data) = data_dir("camel gallop 08") else {
+        return;
+    };
+    let f = data.join("camel_gallop/meshes/camel-gallop-08.off");
+    let raw = read_mesh(&f, &ReadOptions::default()).unwrap();
+    let (mesh, _) = clean(&raw, "camel-gallop-08", &CleanOptions::default()).unwrap();
+    let d = detect(&mesh);
+    let s0 = &d.report.symmetries[0];
+    eprintln!(
+        "camel-gallop-08: symmetry 0 ({:?}) reverses {:.2}, involution error {:.4}, distortion {:.4}",
+        s0.origin, s0.reversed, s0.involution_error, s0.distortion
     );
-    let best = globals
-        .iter()
-        .map(|s| s.distortion)
-        .fold(f64::INFINITY, f64::min);
-    for s in &right {
-        eprintln!(
-            "162: symmetry {} ({:?}) follows the ground truth, distortion {:.4}; the most \
-             isometric global map has {best:.4}",
-            s.id, s.origin, s.distortion
-        );
-        assert!(s.distortion > 1.2 * best);
-    }
+    assert_eq!(
+        (s0.kind, s0.origin),
+        (SymmetryKind::Global, Origin::Extrinsic)
+    );
+    assert!(s0.reversed >= 0.7 && s0.involution_error < 0.02, "{s0:?}");
+    let mut off = DetectOptions::default();
+    off.fmap.unsure_seeds = 0;
+    let plain = detect_symmetries(&mesh, &off, faer::Par::rayon(2)).unwrap();
+    let p0 = &plain.report.symmetries[0];
+    eprintln!(
+        "without the fallback: reverses {:.2}, involution error {:.4}",
+        p0.reversed, p0.involution_error
+    );
+    assert!(p0.reversed < 0.5, "{}", p0.reversed);
 }
 
 #[test]
@@ -628,8 +687,9 @@ fn scored_errors_lie_between_the_straight_line_and_edge_path_errors() {
     }
 }
 
-/// `symflow run` says when symmetry 0 is unsure: teddy 162's (which fails against the ground
-/// truth) gets a warning, wolf0's (which passes) none, and both confidences are recorded.
+/// `symflow run` says when symmetry 0 is unsure: teddy 162's (the least isometric of the
+/// shared data's: its seeded mirror has distortion 0.041) gets a warning, wolf0's none, and
+/// both confidences are recorded.
 #[test]
 fn run_warns_on_a_low_confidence_symmetry_0_only() {
     let Some(data) = data_dir("low-confidence warning") else {

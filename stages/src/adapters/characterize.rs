@@ -9,7 +9,7 @@ use crate::stage::{LoadedMesh, ParamsError, StageCtx, StageError};
 
 stage!(
     /// The `characterize` stage.
-    CharacterizeStage(CharacterizeOptions) = "characterize" v 7,
+    CharacterizeStage(CharacterizeOptions) = "characterize" v 8,
     [mesh: Mesh, embedding: Embedding, symmetries: Symmetries] -> report: Report, check, compute,
     "off-diagonality ⟨W,|C|⟩/Σ|C| per symmetry, 1-D symmetry space clusters, distortion, coverage"
 );
@@ -23,7 +23,13 @@ fn check(opts: &mut CharacterizeOptions) -> Result<(), ParamsError> {
         "must be at least 2",
     )?;
     non_negative("fixed_radius", opts.fixed_radius)?;
-    share("max_fixed", opts.max_fixed)
+    share("max_fixed", opts.max_fixed)?;
+    // An infinite factor is meaningful: every map about as isometric, involution decides.
+    ensure(
+        "near_distortion",
+        opts.near_distortion >= 1.0,
+        "must be ≥ 1 (a map is within any factor ≥ 1 of the least distortion it sets)",
+    )
 }
 
 /// The report numbers vertices as the source file does (loading may have dropped some).

@@ -9,7 +9,7 @@ use crate::vote::Votes;
 
 stage!(
     /// The `fmap` stage.
-    FmapStage(FmapOptions) = "fmap" v 17,
+    FmapStage(FmapOptions) = "fmap" v 18,
     [mesh: Mesh, spectrum: Spectrum, embedding: Embedding, votes: Votes] -> symmetries: Symmetries,
     check, compute,
     "functional map per symmetry (least squares + ZoomOut for the global one, grown regions for partial ones)"
@@ -48,7 +48,10 @@ fn check(opts: &mut FmapOptions) -> Result<(), ParamsError> {
     ensure("partial_k", opts.partial_k >= 1, "must be at least 1")?;
     let seeds = opts.extrinsic_seeds;
     let planes = format!("must be 0 to 3 (a shape has three principal planes), got {seeds}");
-    ensure("extrinsic_seeds", seeds <= 3, &planes)
+    ensure("extrinsic_seeds", seeds <= 3, &planes)?;
+    let seeds = opts.unsure_seeds;
+    let planes = format!("must be 0 to 3 (a shape has three principal planes), got {seeds}");
+    ensure("unsure_seeds", seeds <= 3, &planes)
 }
 
 /// The inputs are checked to be of one mesh: a pipeline that wires two items' artifacts

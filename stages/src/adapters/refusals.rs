@@ -43,11 +43,13 @@ fn bdm_refuses_every_bad_value_and_accepts_its_defaults() {
 
 #[test]
 fn characterize_refuses_every_bad_value_and_accepts_its_defaults() {
-    let bad: [Spoil<CharacterizeOptions>; 4] = [
+    let bad: [Spoil<CharacterizeOptions>; 6] = [
         ("cluster_gap", |o| o.cluster_gap = -1.0),
         ("distortion_probes", |o| o.distortion_probes = 1),
         ("fixed_radius", |o| o.fixed_radius = f64::INFINITY),
         ("max_fixed", |o| o.max_fixed = f64::NAN),
+        ("near_distortion", |o| o.near_distortion = 0.5),
+        ("near_distortion", |o| o.near_distortion = f64::NAN),
     ];
     assert_each_spoil_is_refused::<CharacterizeStage>(&bad);
 }
@@ -84,7 +86,7 @@ fn eigs_refuses_every_bad_value_and_accepts_its_defaults() {
 
 #[test]
 fn fmap_refuses_every_bad_value_and_accepts_its_defaults() {
-    let bad: [Spoil<FmapOptions>; 12] = [
+    let bad: [Spoil<FmapOptions>; 13] = [
         ("zoomout.mu", |o| o.zoomout.mu = f64::NAN),
         ("zoomout.commute", |o| o.zoomout.commute = -1.0),
         ("zoomout.switch_margin", |o| {
@@ -101,6 +103,7 @@ fn fmap_refuses_every_bad_value_and_accepts_its_defaults() {
         ("promote_coverage", |o| o.promote_coverage = 1.5),
         ("promote_ratio", |o| o.promote_ratio = f64::NAN),
         ("extrinsic_seeds", |o| o.extrinsic_seeds = 4),
+        ("unsure_seeds", |o| o.unsure_seeds = 4),
     ];
     assert_each_spoil_is_refused::<FmapStage>(&bad);
 }

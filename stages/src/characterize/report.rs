@@ -26,6 +26,12 @@ pub struct CharacterizeOptions {
     /// identity on some limbs fixes those limbs): it is ordered after the global maps that
     /// fix less, whatever its distortion.
     pub max_fixed: f64,
+    /// Global maps within this multiple of the least distortion of those tied with them
+    /// come first, then the most involutive of them (`choice.rs`, branches 5 and 6). 2: the
+    /// factor within which the fmap stage keeps a seeded mirror or a group member as about as
+    /// isometric (`MAX_SEED_DISTORTION`, `MEMBER_DISTORTION`). Sensitivity:
+    /// `docs/sensitivity.md` § Symmetry 0.
+    pub near_distortion: f64,
 }
 
 impl Default for CharacterizeOptions {
@@ -35,6 +41,7 @@ impl Default for CharacterizeOptions {
             distortion_probes: 200,
             fixed_radius: 0.01,
             max_fixed: 0.2,
+            near_distortion: 2.0,
         }
     }
 }

@@ -10,6 +10,7 @@ mod orient;
 mod orientation;
 mod partial;
 pub(crate) mod rotations;
+mod seeded;
 mod start;
 mod symmetries;
 mod tear;

@@ -3,12 +3,12 @@
 use serde::{Deserialize, Serialize};
 
 use super::arms::{arm_cycle, seed_distortion, turn_pairs};
-use super::extrinsic::{mirror_seeds, MirrorSeed};
 use super::fit::fit_map;
 use super::orient::{orientation_ops, OrientationOps};
 use super::orientation::{reversed_area_fraction, vertex_normals};
 use super::partial::{distortion, partial_map, probes, PartialOptions, PartialRegion};
 use super::rotations;
+use super::seeded::{add_extrinsic, unsure_fallback};
 use super::start::{dense_map, refine_start, select_start, Seed, Start};
 use super::zoomout::{DenseMap, PairSense, ZoomOutOptions};
 use crate::bdm::Embedding;
@@ -73,6 +73,17 @@ pub struct FmapOptions {
     /// without); on teddy 162 a seeded map is the only one that follows the ground-truth
     /// mirror.
     pub extrinsic_seeds: usize,
+    /// When no voted global map is a reflection to trust, that many principal planes seed
+    /// one more global map each, as `extrinsic_seeds` does on every shape (ignored when that
+    /// is set; 0: off). A voted map is trusted when its confidence (`characterize::confidence`
+    /// from its distortion and involution error, the measures `characterize` reports) reaches
+    /// `characterize::LOW_CONFIDENCE`, the line below which `symflow run` warns: the vote then found what
+    /// the planes would add. The fallback is noted on the first voted map. On the shared data 9
+    /// of 98 shapes trigger it (four SHREC'07 teddies and octopuses, five camel poses): on teddy
+    /// 162 a seeded map is the one that follows the ground-truth mirror, on camel-gallop-08 the
+    /// vote found only a torn turn. 3, every plane, as in `pipelines/symmetry-extrinsic.ron`:
+    /// the seeds cost only where they are tried (`docs/sensitivity.md` § Seeds when unsure).
+    pub unsure_seeds: usize,
     /// Seed one more global map, a rotation, from a cycle of alike arms when the shape has
     /// one (`arms.rs`): the turn by one arm. Kept when it keeps the orientation, has an
     /// order, and is as isometric as a member of the symmetry group
@@ -102,6 +113,7 @@ impl Default for FmapOptions {
             promote_ratio: 0.2,
             promote_coverage: 0.4,
             extrinsic_seeds: 0,
+            unsure_seeds: 3,
             arm_turns: true,
             pre_drop: 8.0,
         }
@@ -136,7 +148,7 @@ pub struct SymmetryMap {
 
 impl SymmetryMap {
     /// A global symmetry from its dense map.
-    fn global(d: DenseMap, origin: Origin, pairs: Vec<[u32; 2]>, support: u32) -> Self {
+    pub(super) fn global(d: DenseMap, origin: Origin, pairs: Vec<[u32; 2]>, support: u32) -> Self {
         Self {
             kind: SymmetryKind::Global,
             origin,
@@ -180,13 +192,13 @@ pub fn vertex_areas(mesh: &Mesh) -> Vec<f64> {
 /// What a seeded global map is computed from: the mesh, its spectrum (`evecs (n_verts, k)`),
 /// its biharmonic embedding and its lumped vertex areas normalized to sum 1, `(n_verts,)`.
 #[derive(Clone, Copy)]
-struct Shape<'a> {
-    mesh: &'a Mesh,
-    spec: &'a Spectrum,
-    emb: &'a Embedding,
-    mass: &'a [f64],
+pub(super) struct Shape<'a> {
+    pub mesh: &'a Mesh,
+    pub spec: &'a Spectrum,
+    pub emb: &'a Embedding,
+    pub mass: &'a [f64],
     /// The orientation operators at the ZoomOut's `k_final` (`None` when its term is off).
-    orient: Option<&'a OrientationOps>,
+    pub orient: Option<&'a OrientationOps>,
 }
 
 impl<'a> Shape<'a> {
@@ -205,7 +217,12 @@ impl<'a> Shape<'a> {
     }
 
     /// The dense map seeded by `pairs` (as `start::dense_map`).
-    fn dense(&self, pairs: &[[u32; 2]], sense: PairSense, opts: &ZoomOutOptions) -> DenseMap {
+    pub(super) fn dense(
+        &self,
+        pairs: &[[u32; 2]],
+        sense: PairSense,
+        opts: &ZoomOutOptions,
+    ) -> DenseMap {
         dense_map(&self.seed(pairs, sense, opts))
     }
 }
@@ -319,8 +336,13 @@ pub fn symmetry_maps(
     }
     drop_far_globals(emb, &mut maps);
     promote_whole_partial(shape, &mut maps, opts);
-    if opts.extrinsic_seeds > 0 {
-        add_extrinsic(shape, &votes.samples, &mut maps, opts);
+    let seeds = if opts.extrinsic_seeds > 0 {
+        opts.extrinsic_seeds
+    } else {
+        unsure_fallback(emb, &mut maps, opts.unsure_seeds)
+    };
+    if seeds > 0 {
+        add_extrinsic(shape, &votes.samples, &mut maps, opts, seeds);
     }
     if opts.arm_turns {
         add_arm_turn(shape, &votes.samples, &mut maps, opts);
@@ -424,16 +446,6 @@ fn drop_far_globals(emb: &Embedding, maps: &mut Vec<SymmetryMap>) {
 pub(super) const SAME_MAP: f64 = 0.8;
 /// See [`SAME_MAP`].
 const NEAR: f64 = 0.05;
-/// A seeded map is dropped when its distortion is above this multiple of the best voted
-/// global map's (of the best seeded one's when the vote found none), that distortion taken
-/// as at least `rotations::DISTORTION_FLOOR` as the group's bound is: a plane that is no
-/// mirror of the shape gives a map far from an isometry (0.098 against 0.011 on a SHREC'07
-/// fish), while the ground-truth mirror of teddy 162 is 1.13 × the voted maps'. Without the
-/// floor, a near-exact voted map (a flat star's flip, 0.0006) dropped the star's true mirrors
-/// (0.0040); with it, on the shared data one more map is kept (a second mirror of fish 229,
-/// 0.019 beside its mirror's 0.0024), and no symmetry 0 or best map changes.
-const MAX_SEED_DISTORTION: f64 = 2.0;
-
 /// A seeded map is dropped when more than this fraction of probe vertices stay within
 /// [`FIXED_RADIUS`] × diameter of themselves: a mirror seed of a posed human (front ↔ back)
 /// can fall into the identity on the torso, fixing 25–37 % of it, where the reflection
@@ -479,82 +491,13 @@ pub(super) fn agreement(emb: &Embedding, a: &[i32], b: &[i32]) -> f64 {
 
 /// The distortion of each global map of `maps` that is no part identity (fixing at most
 /// [`SEED_MAX_FIXED`] of the probes): what a seeded map is measured against.
-fn clear_global_distortions(emb: &Embedding, maps: &[SymmetryMap]) -> Vec<f64> {
+pub(super) fn clear_global_distortions(emb: &Embedding, maps: &[SymmetryMap]) -> Vec<f64> {
     maps.iter()
         .filter(|m| {
             m.kind == SymmetryKind::Global && near_fixed_fraction(emb, &m.map) <= SEED_MAX_FIXED
         })
         .map(|m| whole_distortion(emb, &m.map))
         .collect()
-}
-
-/// Appends the global maps seeded by the first `opts.extrinsic_seeds` mirror planes of
-/// `mesh` that do not repeat a global map of `maps` (a repeat is noted on the map it
-/// repeats).
-fn add_extrinsic(shape: Shape, samples: &[u32], maps: &mut Vec<SymmetryMap>, opts: &FmapOptions) {
-    let Shape {
-        mesh, emb, mass, ..
-    } = shape;
-    use rayon::prelude::*;
-    let seeds: Vec<MirrorSeed> = mirror_seeds(mesh, mass, samples)
-        .into_iter()
-        .take(opts.extrinsic_seeds)
-        .collect();
-    // Each seed's map, with the note that says where it came from first.
-    let found: Vec<SymmetryMap> = seeds
-        .into_par_iter()
-        .map(|seed| {
-            let d = shape.dense(&seed.pairs, PairSense::Swap, &opts.zoomout);
-            let what = format!(
-                "extrinsic seed: the mirror through the plane of normal ({:.3}, {:.3}, {:.3}) \
-                 (residual {:.4} √area)",
-                seed.normal[0], seed.normal[1], seed.normal[2], seed.residual
-            );
-            let mut m = SymmetryMap::global(d, Origin::Extrinsic, seed.pairs, 0);
-            m.notes.insert(0, what);
-            m
-        })
-        .collect();
-    // The reference distortion: voted global maps that are no near-identity.
-    let voted = clear_global_distortions(emb, maps);
-    let seeded: Vec<f64> = found
-        .iter()
-        .map(|m| whole_distortion(emb, &m.map))
-        .collect();
-    // At least the floor below which two maps are equally isometric, as for the group's
-    // members (`rotations::DISTORTION_FLOOR`).
-    let reference = voted
-        .iter()
-        .chain(if voted.is_empty() { &seeded[..] } else { &[] })
-        .copied()
-        .fold(f64::INFINITY, f64::min)
-        .max(rotations::DISTORTION_FLOOR);
-    for (m, dist) in found.into_iter().zip(seeded) {
-        let what = &m.notes[0];
-        let near_fixed = near_fixed_fraction(emb, &m.map);
-        if near_fixed > SEED_MAX_FIXED {
-            tracing::info!(
-                "{what}: {near_fixed:.2} of the probes stay in place (part identity), dropped"
-            );
-            continue;
-        }
-        if dist > MAX_SEED_DISTORTION * reference {
-            tracing::info!(
-                "{what}: distortion {dist:.4} > {MAX_SEED_DISTORTION} × {reference:.4}, dropped"
-            );
-            continue;
-        }
-        let repeats = maps.iter().position(|g| {
-            g.kind == SymmetryKind::Global && agreement(emb, &g.map, &m.map) >= SAME_MAP
-        });
-        if let Some(i) = repeats {
-            tracing::info!("{what}: repeats global map {i}, dropped");
-            let note = format!("{what} gives this map again (dropped)");
-            maps[i].notes.push(note);
-            continue;
-        }
-        maps.push(m);
-    }
 }
 
 /// Appends the turn by one arm of `samples`' cycle of alike arms (`arms.rs`), when the
