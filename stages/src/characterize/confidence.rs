@@ -10,13 +10,14 @@
 //! both and every mesh size: [`SCALE`] is the 5 % of the diameter at which two maps are said
 //! to agree (`fmap::symmetries::NEAR`). Below [`LOW`] `symflow run` warns.
 //!
-//! Calibration on the shared data (`docs/sensitivity.md`): the shape whose symmetry 0 fails
-//! clearly (SHREC'07 teddy 162, 45 % of pairs under 0.25) gets 0.32, below every shape that
-//! passes (lowest 0.49, teddy 177, which is warned on); the other failure (TOSCA non-iso
-//! 8_man_02, 98.6 % under 0.25, 0.78) overlaps 13 passing shapes. Other quantities were
-//! measured and left out: the support (high on the failures too), the distortion margin to
-//! the next global map (1.00 on teddy 177, whose runner-up is a near copy of it) and the
-//! orientation measure (0.99 on teddy 177).
+//! Calibration on the shared data (`docs/sensitivity.md` § Confidence): when a shape's
+//! symmetry 0 failed (SHREC'07 teddy 162 on its voted turn, 0.14), it was below every shape
+//! that passes (lowest 0.48, teddy 177, warned on). Since mirror planes seed more maps where
+//! the vote found no reflection to trust (`fmap.unsure_seeds`, the same line of 0.5), no
+//! shape fails; 162's seeded mirror has 0.38 and is warned on. Other quantities were measured
+//! and left out: the support (high on the failures too), the distortion margin to the next
+//! global map (1.00 on teddy 177, whose runner-up is a near copy of it) and the orientation
+//! measure (0.99 on teddy 177).
 
 use super::report::CharacterizedSymmetry;
 

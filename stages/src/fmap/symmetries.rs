@@ -64,25 +64,22 @@ pub struct FmapOptions {
     /// pairing of the samples seeds one more global map each, of origin `Extrinsic`; a
     /// seeded map is dropped when it is a part identity (`SEED_MAX_FIXED`), far less
     /// isometric than the voted ones (`MAX_SEED_DISTORTION`) or a repeat (`SAME_MAP`).
-    /// `characterize` orders seeded maps after the voted global ones, so symmetry 0 does not
-    /// change unless every voted one fixes too much of the shape. Off by default: each seed
-    /// costs one more global map (TOSCA 5k, 2 threads, cold: 0.42 s per mesh without seeds,
-    /// 0.92 s with 3). With 3 on the shared benchmarks, the best map of each mesh lowers its
-    /// mean error from 0.0273 to 0.0219 (SCAPE) and from 0.0311 to 0.0225 (SHREC'07), and 93
-    /// of the 96 SHREC'07 orbit landmarks are sent within their orbit by some map (91
-    /// without); on teddy 162 a seeded map is the only one that follows the ground-truth
-    /// mirror.
+    /// `characterize` ranks seeded and voted maps alike (`characterize/choice.rs`). Off by
+    /// default, where `unsure_seeds` seeds only the shapes whose vote found no reflection to
+    /// trust: each seed costs one more global map (TOSCA 5k, 2 threads, cold: 0.42 s per mesh
+    /// without seeds, 0.92 s with 3, measured before issue 29's later stops).
     pub extrinsic_seeds: usize,
     /// When no voted global map is a reflection to trust, that many principal planes seed
     /// one more global map each, as `extrinsic_seeds` does on every shape (ignored when that
     /// is set; 0: off). A voted map is trusted when its confidence (`characterize::confidence`
-    /// from its distortion and involution error, the measures `characterize` reports) reaches
-    /// `characterize::LOW_CONFIDENCE`, the line below which `symflow run` warns: the vote then found what
-    /// the planes would add. The fallback is noted on the first voted map. On the shared data 9
-    /// of 98 shapes trigger it (four SHREC'07 teddies and octopuses, five camel poses): on teddy
-    /// 162 a seeded map is the one that follows the ground-truth mirror, on camel-gallop-08 the
-    /// vote found only a torn turn. 3, every plane, as in `pipelines/symmetry-extrinsic.ron`:
-    /// the seeds cost only where they are tried (`docs/sensitivity.md` § Seeds when unsure).
+    /// of its distortion and involution error, the measures `characterize` reports) reaches
+    /// `characterize::LOW_CONFIDENCE`, the line below which `symflow run` warns. The fallback
+    /// is logged and noted on the first voted map. On the shared data 9 of 98 shapes trigger
+    /// it (SHREC'07 teddies 162 and 177, octopuses 126 and 128, five camel poses): on teddy 162
+    /// a seeded map is the one that follows the ground-truth mirror, on camel-gallop-08 the
+    /// vote found only a torn turn. 3, every plane: the planes are ranked by how well the shape
+    /// coincides with its mirror in space, not by symmetry, and with 1 teddy 162's only seed is
+    /// its front ↔ back plane (`docs/sensitivity.md` § Seeds when unsure).
     pub unsure_seeds: usize,
     /// Seed one more global map, a rotation, from a cycle of alike arms when the shape has
     /// one (`arms.rs`): the turn by one arm. Kept when it keeps the orientation, has an
