@@ -30,19 +30,17 @@ pub fn torn_pairs(
     tear: f64,
     target_distance: impl Fn(u32, u32) -> f64 + Sync,
 ) -> Vec<bool> {
-    // The pairs by source, so that each source's disc is searched once.
-    let mut by_source: Vec<(u32, usize)> =
-        pairs.iter().enumerate().map(|(k, p)| (p.0, k)).collect();
-    by_source.sort_unstable();
     pairs
         .par_iter()
         .enumerate()
         .map(|(k, &(a, b))| {
+            // The disc around the source, then the other pairs whose source lies in it.
             let near = graph.distances_within(a, radius);
-            let mut spread: Vec<f64> = by_source
+            let mut spread: Vec<f64> = pairs
                 .iter()
-                .filter(|&&(s, j)| j != k && near[s as usize].is_finite())
-                .map(|&(_, j)| target_distance(b, pairs[j].1))
+                .enumerate()
+                .filter(|&(j, p)| j != k && near[p.0 as usize].is_finite())
+                .map(|(_, p)| target_distance(b, p.1))
                 .collect();
             if spread.len() < MIN_NEIGHBOURS {
                 return false;
