@@ -3,7 +3,6 @@
 //! (`FmapOptions::unsure_seeds`).
 
 use super::extrinsic::{mirror_seeds, MirrorSeed};
-use super::partial::distortion;
 use super::rotations;
 use super::symmetries::{
     agreement, clear_global_distortions, defined_probes, near_fixed_fraction, whole_distortion,
@@ -30,9 +29,8 @@ fn voted_trust(emb: &Embedding, maps: &[SymmetryMap]) -> f64 {
         .filter(|m| m.kind == SymmetryKind::Global && m.origin == Origin::Vote)
         .map(|m| {
             let pr = defined_probes(&[&m.map]);
-            let images: Vec<u32> = pr.iter().map(|&v| m.map[v as usize] as u32).collect();
             let back = rotations::return_error(emb, &pr, &m.map, 2).unwrap_or(0.0);
-            confidence(distortion(emb, &pr, &images), back)
+            confidence(whole_distortion(emb, &m.map), back)
         })
         .fold(0.0, f64::max)
 }
