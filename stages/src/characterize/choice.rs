@@ -30,9 +30,9 @@ use std::cmp::Ordering;
 use super::report::{CharacterizeOptions, CharacterizedSymmetry};
 use crate::fmap::{Origin, SymmetryKind};
 
-/// Below this distortion two global maps count as equally isometric (the floor of the
-/// symmetry group's bounds, `fmap::rotations::DISTORTION_FLOOR`).
-pub const DISTORTION_FLOOR: f64 = 0.01;
+// Below `DISTORTION_FLOOR` two global maps count as equally isometric: the floor of the
+// symmetry group's bounds.
+use crate::fmap::rotations::DISTORTION_FLOOR;
 
 /// Branches 1–4 of the rule: what decides before the distortion is looked at.
 fn found_key(s: &CharacterizedSymmetry, opts: &CharacterizeOptions) -> [bool; 3] {
@@ -95,7 +95,8 @@ pub fn deciding_branch(
     let (x, y) = (a.sym, b.sym);
     let global = x.kind == SymmetryKind::Global;
     let (kx, ky) = (found_key(x, opts), found_key(y, opts));
-    let near =
+    // Beyond `near_distortion` × its class's least distortion: ordered after the near ones.
+    let beyond =
         |r: Ranked<'_>| r.sym.distortion > opts.near_distortion * r.least.max(DISTORTION_FLOOR);
     let steps: [(u8, Ordering); 7] = [
         (1, kx[0].cmp(&ky[0])),
@@ -112,7 +113,7 @@ pub fn deciding_branch(
         (
             5,
             if global {
-                near(a).cmp(&near(b))
+                beyond(a).cmp(&beyond(b))
             } else {
                 Ordering::Equal
             },

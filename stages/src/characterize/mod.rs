@@ -8,7 +8,7 @@ mod confidence;
 mod offdiag;
 mod report;
 
-pub use choice::{deciding_branch, order_symmetries, ranked, Ranked, DISTORTION_FLOOR};
+pub use choice::{deciding_branch, order_symmetries, ranked, Ranked};
 pub use cluster::cluster_1d;
 pub use confidence::{confidence, set_confidence, LOW as LOW_CONFIDENCE};
 pub use offdiag::{offdiag_score, offdiag_weights};
