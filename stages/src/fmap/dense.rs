@@ -10,8 +10,8 @@ use super::nn::{descend_f32, gather_rows, nearest_rows};
 use super::orient::{orientation_residual, OrientationOps};
 use super::orientation::reversed_fraction;
 use super::zoomout::{
-    clamped_sizes, dedup, leading_block, leading_cols, take_rows, to_f32, zoomout_on_samples,
-    Candidate, DenseMap, PairSense, ZoomOutOptions, KEEPS,
+    clamped_sizes, dedup, leading_cols, take_rows, to_f32, zoomout_on_samples, Candidate, DenseMap,
+    PairSense, ZoomOutOptions, KEEPS,
 };
 use crate::bdm::Embedding;
 use crate::eigs::Spectrum;
@@ -134,9 +134,10 @@ pub(super) fn refine(
     drop(x_all);
     // Dense iterations at the sizes of `dense_sizes`: the map moves by a few edges at most per
     // iteration, so each search is a greedy descent from the previous images of the vertex
-    // and of its neighbours. `C` is fitted once at the largest size; a smaller size takes its
-    // leading block, which is the smaller fit itself (`ΦᵀMΦ = I`: the normal equations are
-    // diagonal when the weights are the lumped mass the eigenvectors are orthonormal in).
+    // and of its neighbours. `C` is fitted at each size on the leading columns of the largest
+    // size's rows (`RowFitter::fit_leading`, `2 n k²` flops): it is the leading block of the
+    // largest fit (`ΦᵀMΦ = I`: the normal equations are diagonal when the weights are the
+    // lumped mass the eigenvectors are orthonormal in), at a fraction of its cost.
     let sizes = clamped_sizes(&opts.dense_sizes, kf, spec.k);
     let kr = sizes.iter().copied().max().unwrap_or(kf);
     let x_r = gather_rows(phi, n, kr, None);
@@ -144,7 +145,7 @@ pub(super) fn refine(
     // The searches' copy of the basis, in single precision (see `descend_f32`).
     let x32_r = to_f32(&x_r);
     for &k in &sizes {
-        let mut c = leading_block(&fitter.fit(take_rows(&x_r, kr, &map)), kr, k);
+        let mut c = fitter.fit_leading(&map, k);
         if opts.commute > 0.0 {
             let lk = spec.evals[k - 1].abs().max(f64::MIN_POSITIVE);
             for j in 0..k {

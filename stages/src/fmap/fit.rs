@@ -9,6 +9,7 @@
 
 use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
+use rayon::prelude::*;
 
 /// Fits `C` from row pairs: `a` and `b` are `(r, k)` row-major (`a[v]·C ≈ b[v]`), `w` the row
 /// weights `(r,)`, `evals` `(k,)`.
@@ -189,6 +190,37 @@ impl<'a> RowFitter<'a> {
         }
         col_major(&solve_spd(&self.lhs, &gram(self.a, &b, k)))
     }
+
+    /// `C` (`(k, k)`, column-major) of the point map `map` `(r,)` at size `k ≤` the fitter's:
+    /// the targets are the rows `map` of `a`, their first `k` entries, and the fit uses the
+    /// first `k` columns of `a` and the leading `(k, k)` block of `AᵀWA`. It costs
+    /// `2 r k²` flops where the full fit costs `2 r K²`. For an orthonormal `a` (`AᵀWA = I`:
+    /// the eigenvectors with their lumped mass) it is the leading block of the full fit.
+    pub fn fit_leading(&self, map: &[u32], k: usize) -> Vec<f64> {
+        use faer::linalg::matmul::matmul;
+        use faer::{Accum, MatRef};
+        let kr = self.k;
+        assert!(k <= kr, "fit at size {k} > the fitter's {kr}");
+        let r = self.a.len() / kr;
+        let mut b = vec![0.0; r * k];
+        b.par_chunks_mut(k)
+            .zip(map.par_iter().zip(self.w.par_iter()))
+            .for_each(|(o, (&t, &wv))| {
+                let row = &self.a[t as usize * kr..t as usize * kr + k];
+                o.iter_mut().zip(row).for_each(|(x, &y)| *x = y * wv);
+            });
+        let mut rhs = Mat::<f64>::zeros(k, k);
+        matmul(
+            rhs.as_mut(),
+            Accum::Replace,
+            MatRef::from_column_major_slice_with_stride(self.a, k, r, kr),
+            MatRef::from_column_major_slice(&b, k, r).transpose(),
+            1.0,
+            faer::get_global_parallelism(),
+        );
+        let lhs = self.lhs.as_ref().submatrix(0, 0, k, k).to_owned();
+        col_major(&solve_spd(&lhs, &rhs))
+    }
 }
 
 /// `Xᵀ Y` (`(k, k)`) of two row-major `(r, k)` buffers.
@@ -252,6 +284,54 @@ mod tests {
             assert!((fitted[i] - truth[i]).abs() < 1e-8, "entry {i}");
             assert!((fitted[i] - direct[i]).abs() < 1e-10, "entry {i}");
         }
+    }
+
+    #[test]
+    fn a_leading_fit_is_the_fit_at_its_size_and_the_leading_block_for_an_orthonormal_basis() {
+        let (r, kr, k) = (400, 9, 5);
+        let map: Vec<u32> = (0..r as u32).map(|v| (v * 7 + 3) % r as u32).collect();
+        let w: Vec<f64> = (0..r).map(|i| 1.0 + (i % 3) as f64).collect();
+        let evals: Vec<f64> = (0..k).map(|i| i as f64).collect();
+        // Any basis: the fit of the first k columns alone.
+        let a = noise(r, kr, 11);
+        let a_k = leading(&a, kr, k);
+        let b_k: Vec<f64> = map
+            .iter()
+            .flat_map(|&t| a_k[t as usize * k..(t as usize + 1) * k].to_vec())
+            .collect();
+        let direct = fit_rows(&a_k, &b_k, &w, &evals, k, 0.0);
+        let fitted = RowFitter::new(&a, &w, kr).fit_leading(&map, k);
+        for i in 0..k * k {
+            assert!((fitted[i] - direct[i]).abs() < 1e-9, "entry {i}");
+        }
+        // A W-orthonormal basis: the leading block of the full fit.
+        let sw: Vec<f64> = w.iter().map(|x| x.sqrt()).collect();
+        let q = Mat::<f64>::from_fn(r, kr, |i, j| a[i * kr + j] * sw[i])
+            .qr()
+            .compute_thin_Q();
+        let o: Vec<f64> = (0..r * kr)
+            .map(|e| q[(e / kr, e % kr)] / sw[e / kr])
+            .collect();
+        let fitter = RowFitter::new(&o, &w, kr);
+        let b: Vec<f64> = map
+            .iter()
+            .flat_map(|&t| o[t as usize * kr..(t as usize + 1) * kr].to_vec())
+            .collect();
+        let full = fitter.fit(b);
+        let lead = fitter.fit_leading(&map, k);
+        for j in 0..k {
+            for i in 0..k {
+                assert!(
+                    (lead[j * k + i] - full[j * kr + i]).abs() < 1e-10,
+                    "({i}, {j})"
+                );
+            }
+        }
+    }
+
+    /// The first `k` columns of a row-major `(r, d)` buffer.
+    fn leading(x: &[f64], d: usize, k: usize) -> Vec<f64> {
+        x.chunks(d).flat_map(|row| row[..k].to_vec()).collect()
     }
 
     #[test]

@@ -410,13 +410,6 @@ pub(super) fn dedup(mut v: Vec<u32>) -> Vec<u32> {
     v
 }
 
-/// The leading `(k, k)` block of `c` (`(kr, kr)`, column-major).
-pub(super) fn leading_block(c: &[f64], kr: usize, k: usize) -> Vec<f64> {
-    (0..k)
-        .flat_map(|j| c[j * kr..j * kr + k].iter().copied())
-        .collect()
-}
-
 /// `x` in single precision.
 pub(super) fn to_f32(x: &[f64]) -> Vec<f32> {
     x.iter().map(|&v| v as f32).collect()
