@@ -620,8 +620,56 @@ fn shrec07_rotation_orbits_and_rotations_reported_with_their_order() {
             }
         }
     }
-    // Table 143's three voted maps are half turns.
     assert!(rotations >= 3, "{rotations} rotations reported");
+    // Each global map is reported once: no two of a shape send 95 % of the vertices within
+    // 5 % of the bounding box's diagonal of each other (table 143 reported one mirror three
+    // times before repeats were dropped, `characterize.repeat_agreement`).
+    for m in meshes {
+        let f = data.join(format!("shrec07_watertight/meshes/{m}.off"));
+        let p = read_mesh(&f, &ReadOptions::default()).unwrap().positions;
+        let (lo, hi) = p
+            .iter()
+            .fold(([f64::MAX; 3], [f64::MIN; 3]), |(lo, hi), x| {
+                (
+                    std::array::from_fn(|i| lo[i].min(x[i])),
+                    std::array::from_fn(|i| hi[i].max(x[i])),
+                )
+            });
+        let near = 0.05 * (0..3).map(|i| (hi[i] - lo[i]).powi(2)).sum::<f64>().sqrt();
+        let doc: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join(m).join("symmetries.json")).unwrap())
+                .unwrap();
+        let globals: Vec<(u64, Vec<i64>)> = doc["symmetries"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|s| s["kind"] != "partial")
+            .map(|s| {
+                let id = s["id"].as_u64().unwrap();
+                let text = std::fs::read_to_string(out.join(m).join(format!("symmetry-{id}.map")))
+                    .unwrap();
+                (id, text.lines().map(|l| l.parse().unwrap()).collect())
+            })
+            .collect();
+        for (i, (a, ma)) in globals.iter().enumerate() {
+            for (b, mb) in &globals[i + 1..] {
+                let both = (0..p.len()).filter(|&v| ma[v] >= 0 && mb[v] >= 0);
+                let (mut close, mut count) = (0usize, 0usize);
+                for v in both {
+                    let (x, y) = (p[ma[v] as usize], p[mb[v] as usize]);
+                    count += 1;
+                    close += usize::from(
+                        (0..3).map(|i| (x[i] - y[i]).powi(2)).sum::<f64>().sqrt() < near,
+                    );
+                }
+                let share = close as f64 / count.max(1) as f64;
+                assert!(
+                    share < 0.95,
+                    "{m}: symmetries {a} and {b} agree on {share:.3}"
+                );
+            }
+        }
+    }
 }
 
 /// The reported figures are not flattered by the heat method. On one shape of each kind,

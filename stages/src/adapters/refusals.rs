@@ -43,13 +43,15 @@ fn bdm_refuses_every_bad_value_and_accepts_its_defaults() {
 
 #[test]
 fn characterize_refuses_every_bad_value_and_accepts_its_defaults() {
-    let bad: [Spoil<CharacterizeOptions>; 6] = [
+    let bad: [Spoil<CharacterizeOptions>; 8] = [
         ("cluster_gap", |o| o.cluster_gap = -1.0),
         ("distortion_probes", |o| o.distortion_probes = 1),
         ("fixed_radius", |o| o.fixed_radius = f64::INFINITY),
         ("max_fixed", |o| o.max_fixed = f64::NAN),
         ("near_distortion", |o| o.near_distortion = 0.5),
         ("near_distortion", |o| o.near_distortion = f64::NAN),
+        ("repeat_agreement", |o| o.repeat_agreement = 1.5),
+        ("repeat_agreement", |o| o.repeat_agreement = f64::NAN),
     ];
     assert_each_spoil_is_refused::<CharacterizeStage>(&bad);
 }

@@ -16,7 +16,8 @@
 //! the vote found no reflection to trust (`fmap.unsure_seeds`, the same line of 0.5), no
 //! shape fails; 162's seeded mirror has 0.38 and is warned on. Other quantities were measured
 //! and left out: the support (high on the failures too), the distortion margin to the next
-//! global map (1.00 on teddy 177, whose runner-up is a near copy of it) and the orientation
+//! global map (1.00 on teddy 177, whose runner-up was a near copy of it, now dropped as a
+//! repeat: `report.rs`) and the orientation
 //! measure (0.99 on teddy 177).
 
 use super::report::CharacterizedSymmetry;

@@ -6,7 +6,8 @@ use serde::{Deserialize, Serialize};
 use super::{cluster_1d, offdiag_score, order_symmetries, set_confidence};
 use crate::bdm::Embedding;
 use crate::fmap::{
-    distortion, probes, return_error, vertex_areas, Origin, Symmetries, SymmetryKind,
+    agreement, distortion, probes, return_error, vertex_areas, Origin, Symmetries, SymmetryKind,
+    SAME_MAP,
 };
 use crate::mesh::Mesh;
 
@@ -32,6 +33,13 @@ pub struct CharacterizeOptions {
     /// isometric (`MAX_SEED_DISTORTION`, `MEMBER_DISTORTION`). Sensitivity:
     /// `docs/sensitivity.md` § Symmetry 0.
     pub near_distortion: f64,
+    /// A global map whose images agree with those of a global map ranked before it on at
+    /// least this fraction of the probes (within 5 % of the diameter) is a repeat: dropped,
+    /// and noted on the map it repeats. Two vote groups often refine to one map (SHREC'07
+    /// table 143: one mirror three times). 0.8: the agreement at which the fmap stage calls
+    /// a seeded map or a composition a repeat (`fmap::SAME_MAP`). 0 keeps every map (the
+    /// check is off); sensitivity: `docs/sensitivity.md` § Repeats.
+    pub repeat_agreement: f64,
 }
 
 impl Default for CharacterizeOptions {
@@ -42,6 +50,7 @@ impl Default for CharacterizeOptions {
             fixed_radius: 0.01,
             max_fixed: 0.2,
             near_distortion: 2.0,
+            repeat_agreement: SAME_MAP,
         }
     }
 }
@@ -160,6 +169,7 @@ pub fn characterize(
         .collect();
     // Symmetry 0 and the order after it: `choice.rs`.
     order_symmetries(&mut out, opts);
+    drop_repeats(emb, &mut out, opts.repeat_agreement);
     set_confidence(&mut out);
     let scores: Vec<f64> = out.iter().map(|s| s.offdiag_score).collect();
     let clusters = cluster_1d(&scores, opts.cluster_gap);
@@ -174,6 +184,43 @@ pub fn characterize(
         diameter: emb.diameter,
         symmetries: out,
     }
+}
+
+/// Drops every global symmetry of `syms` (in their final order) whose map agrees with that
+/// of a global symmetry before it on at least `threshold` of the probes
+/// (`fmap::agreement`); each drop is noted on the map kept. The order of the rest, and so
+/// symmetry 0, is unchanged. `threshold` 0 drops nothing.
+fn drop_repeats(emb: &Embedding, syms: &mut Vec<CharacterizedSymmetry>, threshold: f64) {
+    if !(threshold > 0.0) {
+        return;
+    }
+    let mut kept: Vec<CharacterizedSymmetry> = Vec::with_capacity(syms.len());
+    for s in syms.drain(..) {
+        let twin = (s.kind == SymmetryKind::Global)
+            .then(|| {
+                kept.iter().enumerate().find_map(|(i, k)| {
+                    let a = agreement(emb, &k.map, &s.map);
+                    (k.kind == SymmetryKind::Global && a >= threshold).then_some((i, a))
+                })
+            })
+            .flatten();
+        match twin {
+            Some((i, a)) => {
+                let note = format!(
+                    "a repeat of this map dropped: {:?} map, support {}, distortion {:.4}, \
+                     images agreeing on {:.0} % of the probes (repeat_agreement {threshold})",
+                    s.origin,
+                    s.support,
+                    s.distortion,
+                    100.0 * a
+                );
+                tracing::info!("{note}");
+                kept[i].notes.push(note);
+            }
+            None => kept.push(s),
+        }
+    }
+    *syms = kept;
 }
 
 impl SymmetryReport {
@@ -204,5 +251,98 @@ impl SymmetryReport {
             }
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmap::SymmetryMap;
+
+    /// A torus of `48 × 12` vertices (`i · 12 + j`), where mirrors are exact permutations.
+    const MAJOR: u32 = 48;
+    const MINOR: u32 = 12;
+
+    fn torus_map(f: impl Fn(u32, u32) -> (u32, u32)) -> Vec<i32> {
+        (0..MAJOR * MINOR)
+            .map(|v| {
+                let (i, j) = f(v / MINOR, v % MINOR);
+                ((i % MAJOR) * MINOR + j % MINOR) as i32
+            })
+            .collect()
+    }
+
+    fn sym(kind: SymmetryKind, support: u32, map: Vec<i32>) -> SymmetryMap {
+        SymmetryMap {
+            kind,
+            origin: Origin::Vote,
+            pairs: Vec::new(),
+            support,
+            fmap: vec![1.0],
+            k: 1,
+            map,
+            notes: Vec::new(),
+            reversed: 0.95,
+            order: None,
+        }
+    }
+
+    #[test]
+    fn a_global_map_repeating_one_ranked_before_it_is_dropped_and_noted_and_nothing_else() {
+        use crate::bdm::{biharmonic_embedding, BdmOptions};
+        use crate::eigs::{eigs, EigsOptions};
+        use crate::laplacian::{cotan_laplacian, LaplacianOptions};
+        let mesh = crate::shapes::torus(1.0, 0.35, MAJOR, MINOR);
+        let ops = cotan_laplacian(&mesh, &LaplacianOptions::default()).unwrap();
+        let eopts = EigsOptions {
+            k: 40,
+            ..Default::default()
+        };
+        let spec = eigs(&ops, &eopts, faer::Par::Seq).unwrap();
+        let emb = biharmonic_embedding(&spec, &BdmOptions::default()).unwrap();
+        let mirror = |i: u32, j: u32| (i, MINOR - j);
+        // The same mirror from a second vote group, torn on a twelfth of the torus (the
+        // identity there): its images agree with the first's on about 11/12 of the probes.
+        let torn = torus_map(|i, j| if i < MAJOR / 12 { (i, j) } else { mirror(i, j) });
+        // A second mirror that moves most vertices elsewhere, no repeat of the first.
+        let other = torus_map(|i, j| (MAJOR - i, j));
+        let maps = vec![
+            sym(SymmetryKind::Global, 30, torus_map(mirror)),
+            sym(SymmetryKind::Global, 20, torn),
+            sym(SymmetryKind::Global, 10, other.clone()),
+            // A partial copy of the first mirror is no global repeat.
+            sym(SymmetryKind::Partial, 5, torus_map(mirror)),
+        ];
+        let syms = Symmetries {
+            n_verts: mesh.n_verts(),
+            maps,
+        };
+        let all = characterize(
+            &mesh,
+            &emb,
+            &syms,
+            &CharacterizeOptions {
+                repeat_agreement: 0.0,
+                ..Default::default()
+            },
+        );
+        let r = characterize(&mesh, &emb, &syms, &CharacterizeOptions::default());
+        assert_eq!(all.symmetries.len(), 4);
+        assert_eq!(r.symmetries.len(), 3, "the torn repeat is dropped");
+        let supports: Vec<u32> = r.symmetries.iter().map(|s| s.support).collect();
+        assert!(!supports.contains(&20), "{supports:?}");
+        // Symmetry 0 is the same map either way, and it carries the note.
+        assert_eq!(r.symmetries[0].map, all.symmetries[0].map);
+        assert_eq!(r.symmetries[0].support, 30);
+        assert!(r.symmetries[0]
+            .notes
+            .iter()
+            .any(|n| n.contains("a repeat of this map dropped") && n.contains("support 20")));
+        assert!(r.symmetries.iter().any(|s| s.map == other));
+        assert!(r.symmetries.iter().any(|s| s.kind == SymmetryKind::Partial));
+        assert_eq!(
+            (0..3).map(|i| r.symmetries[i].id).collect::<Vec<_>>(),
+            [0, 1, 2]
+        );
     }
 }

@@ -31,7 +31,8 @@ pub use partial::{distortion, partial_map, PartialMap, PartialOptions, PartialRe
 pub use rotations::{compose, return_error, rotation_order};
 pub use start::{dense_map, global_map, refine_start, select_start, Seed, Start};
 pub use symmetries::{
-    symmetry_maps, vertex_areas, FmapOptions, Origin, Symmetries, SymmetryKind, SymmetryMap,
+    agreement, symmetry_maps, vertex_areas, FmapOptions, Origin, Symmetries, SymmetryKind,
+    SymmetryMap, SAME_MAP,
 };
 pub use tear::{torn_fraction, TEAR_LENGTH};
 pub use zoomout::{euclidean_fps, DenseMap, PairSense, ZoomOutOptions};

@@ -440,7 +440,7 @@ fn drop_far_globals(emb: &Embedding, maps: &mut Vec<SymmetryMap>) {
 
 /// A seeded map *repeats* a global map already found when this fraction of probe vertices
 /// or more have images within [`NEAR`] × the diameter of that map's (biharmonic distance).
-pub(super) const SAME_MAP: f64 = 0.8;
+pub const SAME_MAP: f64 = 0.8;
 /// See [`SAME_MAP`].
 const NEAR: f64 = 0.05;
 /// A seeded map is dropped when more than this fraction of probe vertices stay within
@@ -474,7 +474,7 @@ pub(super) fn near_fixed_fraction(emb: &Embedding, map: &[i32]) -> f64 {
 
 /// Fraction of 200 probe vertices whose images under `a` and `b` are within
 /// [`NEAR`] × diameter of each other.
-pub(super) fn agreement(emb: &Embedding, a: &[i32], b: &[i32]) -> f64 {
+pub fn agreement(emb: &Embedding, a: &[i32], b: &[i32]) -> f64 {
     let pr = defined_probes(&[a, b]);
     let near = pr
         .iter()
