@@ -257,49 +257,24 @@ impl SymmetryReport {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fmap::rotations::tests::{
+        global, torus_and_embedding, torus_map, N_MAJOR as MAJOR, N_MINOR as MINOR,
+    };
     use crate::fmap::SymmetryMap;
 
-    /// A torus of `48 × 12` vertices (`i · 12 + j`), where mirrors are exact permutations.
-    const MAJOR: u32 = 48;
-    const MINOR: u32 = 12;
-
-    fn torus_map(f: impl Fn(u32, u32) -> (u32, u32)) -> Vec<i32> {
-        (0..MAJOR * MINOR)
-            .map(|v| {
-                let (i, j) = f(v / MINOR, v % MINOR);
-                ((i % MAJOR) * MINOR + j % MINOR) as i32
-            })
-            .collect()
-    }
-
+    /// A voted map of `kind` with `support` (the report tells the maps apart by it).
     fn sym(kind: SymmetryKind, support: u32, map: Vec<i32>) -> SymmetryMap {
         SymmetryMap {
             kind,
-            origin: Origin::Vote,
-            pairs: Vec::new(),
             support,
-            fmap: vec![1.0],
-            k: 1,
-            map,
-            notes: Vec::new(),
             reversed: 0.95,
-            order: None,
+            ..global(map)
         }
     }
 
     #[test]
     fn a_global_map_repeating_one_ranked_before_it_is_dropped_and_noted_and_nothing_else() {
-        use crate::bdm::{biharmonic_embedding, BdmOptions};
-        use crate::eigs::{eigs, EigsOptions};
-        use crate::laplacian::{cotan_laplacian, LaplacianOptions};
-        let mesh = crate::shapes::torus(1.0, 0.35, MAJOR, MINOR);
-        let ops = cotan_laplacian(&mesh, &LaplacianOptions::default()).unwrap();
-        let eopts = EigsOptions {
-            k: 40,
-            ..Default::default()
-        };
-        let spec = eigs(&ops, &eopts, faer::Par::Seq).unwrap();
-        let emb = biharmonic_embedding(&spec, &BdmOptions::default()).unwrap();
+        let (mesh, emb) = torus_and_embedding();
         let mirror = |i: u32, j: u32| (i, MINOR - j);
         // The same mirror from a second vote group, torn on a twelfth of the torus (the
         // identity there): its images agree with the first's on about 11/12 of the probes.

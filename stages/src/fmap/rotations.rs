@@ -214,7 +214,7 @@ pub fn close_group(mesh: &Mesh, emb: &Embedding, maps: &mut Vec<SymmetryMap>) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     #[test]
@@ -258,10 +258,10 @@ mod tests {
 
     /// A torus of `N_MAJOR × N_MINOR` vertices (`i · N_MINOR + j`), where rotations about
     /// its axis and mirrors are exact vertex permutations.
-    const N_MAJOR: u32 = 48;
-    const N_MINOR: u32 = 12;
+    pub(crate) const N_MAJOR: u32 = 48;
+    pub(crate) const N_MINOR: u32 = 12;
 
-    fn torus_map(f: impl Fn(u32, u32) -> (u32, u32)) -> Vec<i32> {
+    pub(crate) fn torus_map(f: impl Fn(u32, u32) -> (u32, u32)) -> Vec<i32> {
         (0..N_MAJOR * N_MINOR)
             .map(|v| {
                 let (i, j) = f(v / N_MINOR, v % N_MINOR);
@@ -270,7 +270,7 @@ mod tests {
             .collect()
     }
 
-    fn global(map: Vec<i32>) -> SymmetryMap {
+    pub(crate) fn global(map: Vec<i32>) -> SymmetryMap {
         SymmetryMap {
             kind: SymmetryKind::Global,
             origin: Origin::Vote,
@@ -285,8 +285,8 @@ mod tests {
         }
     }
 
-    #[test]
-    fn torus_rotations_get_their_order_and_their_group_is_completed() {
+    /// The torus of [`torus_map`] and its biharmonic embedding (40 eigenpairs).
+    pub(crate) fn torus_and_embedding() -> (Mesh, Embedding) {
         use crate::bdm::{biharmonic_embedding, BdmOptions};
         use crate::eigs::{eigs, EigsOptions};
         use crate::laplacian::{cotan_laplacian, LaplacianOptions};
@@ -298,6 +298,12 @@ mod tests {
         };
         let spec = eigs(&ops, &eopts, faer::Par::Seq).unwrap();
         let emb = biharmonic_embedding(&spec, &BdmOptions::default()).unwrap();
+        (mesh, emb)
+    }
+
+    #[test]
+    fn torus_rotations_get_their_order_and_their_group_is_completed() {
+        let (mesh, emb) = torus_and_embedding();
         let quarter = N_MAJOR / 4;
         let mut maps = vec![
             global(torus_map(|i, j| (i + quarter, j))),
