@@ -506,6 +506,50 @@ fn camel_gallop_08_symmetry_0_is_a_mirror_when_the_vote_found_only_a_turn() {
     assert!(p0.reversed < 0.5, "{}", p0.reversed);
 }
 
+/// The lion of `nogt_selfsymm` (no ground truth): its mirror keeps a tail on its plane, so
+/// more than 0.2 of its probes stay near themselves, though 0.066 of the vertices are exactly
+/// fixed. Counted exactly fixed it is no part identity, so it is the reference of the far
+/// further maps: the vote's three other global maps beyond 2 × its distortion are dropped
+/// (`fmap/symmetries.rs`, `drop_far_globals`), and symmetry 0 is that mirror.
+#[test]
+fn the_lions_mirror_with_a_tail_on_its_plane_measures_the_further_global_maps() {
+    let Some(data) = data_dir("nogt lion09") else {
+        return;
+    };
+    let f = data.join("nogt_selfsymm/lion09.off");
+    let raw = read_mesh(&f, &ReadOptions::default()).unwrap();
+    let (mesh, _) = clean(&raw, "lion09", &CleanOptions::default()).unwrap();
+    let d = detect(&mesh);
+    let syms = &d.report.symmetries;
+    let globals: Vec<_> = syms
+        .iter()
+        .filter(|s| s.kind == SymmetryKind::Global)
+        .collect();
+    for s in &globals {
+        eprintln!(
+            "lion09: global {} ({:?}) distortion {:.4}, reverses {:.2}",
+            s.id, s.origin, s.distortion, s.reversed
+        );
+    }
+    let s0 = &syms[0];
+    assert!(s0.reversed >= 0.7 && s0.distortion < 0.01, "{s0:?}");
+    let dropped = syms
+        .iter()
+        .flat_map(|s| &s.notes)
+        .filter(|n| n.contains("a further voted global map") && n.contains("dropped"))
+        .count();
+    assert!(dropped >= 3, "{dropped} far maps dropped");
+    // Only the first group's map (always kept) may be beyond the bound.
+    let beyond = globals
+        .iter()
+        .filter(|s| s.distortion > 2.0 * s0.distortion.max(0.01))
+        .count();
+    assert!(
+        beyond <= 1,
+        "{beyond} global maps beyond 2 × the mirror's distortion"
+    );
+}
+
 #[test]
 fn eval_finds_every_ground_truth_format_of_the_shared_data() {
     let Some(data) = data_dir("eval on shared data") else {

@@ -390,7 +390,8 @@ fn drop_before_refinement(
 }
 
 /// Drops the voted global maps after the first group's that are far less isometric than the
-/// best voted one that is no part identity (fixing at most [`SEED_MAX_FIXED`]): distortion above [`rotations::MEMBER_DISTORTION`] × the best's (at least
+/// best voted one that is no part identity (sending at most [`SEED_MAX_FIXED`] of the vertices
+/// exactly to themselves): distortion above [`rotations::MEMBER_DISTORTION`] × the best's (at least
 /// [`rotations::DISTORTION_FLOOR`]), the bound the symmetry group's members keep. A further
 /// extraction of the vote (`vote.second_global`) finds a second mirror where a shape has
 /// one (a table), and on an animal also the front ↔ back pairing of its legs, which is no
@@ -406,11 +407,14 @@ fn drop_far_globals(emb: &Embedding, maps: &mut Vec<SymmetryMap>) {
     let Some(&(first, _)) = voted.first() else {
         return;
     };
-    // A part identity is very isometric and no measure of the others (SHREC'07 human 3: a
-    // map fixing 27 % of the area, distortion 0.010, beside its mirror's 0.020).
+    // A part identity is very isometric and no measure of the others (SHREC'07 octopus 126:
+    // a map sending 38 % of the vertices exactly to themselves, distortion 0.020). Counted
+    // exactly fixed, not near fixed: a mirror keeps the band along its plane near itself,
+    // and with a tail on the plane that band passes 0.2 of the probes (the lion of
+    // nogt_selfsymm 0.21, exactly fixed 0.066; three TOSCA high-res mirrors 0.205–0.21).
     let clear: Vec<f64> = voted
         .iter()
-        .filter(|&&(i, _)| near_fixed_fraction(emb, &maps[i].map) <= SEED_MAX_FIXED)
+        .filter(|&&(i, _)| fixed_fraction(&maps[i].map) <= SEED_MAX_FIXED)
         .map(|v| v.1)
         .collect();
     if clear.is_empty() {
