@@ -521,20 +521,24 @@ mod tests {
 
     #[test]
     fn a_stale_lease_is_taken_over_and_another_pipelines_claim_is_ignored() {
+        // Leases of 1.5 s: a loaded machine (the other tests, a build beside them) can stall
+        // a thread for a good part of a second, and a shorter lease then runs out between
+        // the first two claims (seen with 200 ms in a CI run).
+        let lease = 1500;
         let out = scratch("stale");
         let its = items(1);
-        let mut dead = feed(&out, &its, 200);
+        let mut dead = feed(&out, &its, lease);
         assert_eq!(dead.next(), Next::Item(0));
-        let mut live = feed(&out, &its, 200);
+        let mut live = feed(&out, &its, lease);
         assert!(matches!(live.next(), Next::Wait(_)));
-        std::thread::sleep(Duration::from_millis(300));
+        std::thread::sleep(Duration::from_millis(lease + 300));
         assert_eq!(live.next(), Next::Item(0), "the lease ran out");
         let claim = read_claim(&out.join(CLAIMS_DIR).join("m0.claim")).expect("claim");
         assert_eq!(claim.owner, live.owner());
         // A renewed lease is not taken.
         let _renewer = live.renew_in_background();
-        std::thread::sleep(Duration::from_millis(400));
-        let mut third = feed(&out, &its, 200);
+        std::thread::sleep(Duration::from_millis(2 * lease));
+        let mut third = feed(&out, &its, lease);
         assert!(
             matches!(third.next(), Next::Wait(_)),
             "renewed every lease/4"
