@@ -198,10 +198,11 @@ fn drop_repeats(emb: &Embedding, syms: &mut Vec<CharacterizedSymmetry>, threshol
     for s in syms.drain(..) {
         let twin = (s.kind == SymmetryKind::Global)
             .then(|| {
-                kept.iter().enumerate().find_map(|(i, k)| {
-                    let a = agreement(emb, &k.map, &s.map);
-                    (k.kind == SymmetryKind::Global && a >= threshold).then_some((i, a))
-                })
+                kept.iter()
+                    .enumerate()
+                    .filter(|(_, k)| k.kind == SymmetryKind::Global)
+                    .map(|(i, k)| (i, agreement(emb, &k.map, &s.map)))
+                    .find(|&(_, a)| a >= threshold)
             })
             .flatten();
         match twin {
