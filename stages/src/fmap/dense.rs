@@ -10,8 +10,8 @@ use super::nn::{descend_f32, gather_rows, nearest_rows};
 use super::orient::{orientation_residual, OrientationOps};
 use super::orientation::reversed_fraction;
 use super::zoomout::{
-    clamped_sizes, dedup, leading_cols, take_rows, to_f32, zoomout_on_samples, Candidate, DenseMap,
-    PairSense, ZoomOutOptions, KEEPS,
+    clamped_sizes, dedup, take_rows, to_f32, zoomout_on_samples, Candidate, DenseMap, PairSense,
+    ZoomOutOptions, KEEPS,
 };
 use crate::bdm::Embedding;
 use crate::eigs::Spectrum;
@@ -114,7 +114,7 @@ pub(super) fn refine(
         let label = graph.voronoi(samples);
         // In single precision, as the dense iterations below (see `descend_f32`).
         let x32 = to_f32(&x_all);
-        let y = apply_rows_f32(&x32, &to_f32(&c), kf);
+        let y = apply_rows_f32(&x32, kf, &to_f32(&c), kf);
         (0..n)
             .into_par_iter()
             .map(|v| {
@@ -142,7 +142,8 @@ pub(super) fn refine(
     let kr = sizes.iter().copied().max().unwrap_or(kf);
     let x_r = gather_rows(phi, n, kr, None);
     let fitter = RowFitter::new(&x_r, mass, kr);
-    // The searches' copy of the basis, in single precision (see `descend_f32`).
+    // The searches' copy of the basis, in single precision (see `descend_f32`); each size's
+    // queries and searches read its leading `k` columns in place.
     let x32_r = to_f32(&x_r);
     for &k in &sizes {
         let mut c = fitter.fit_leading(&map, k);
@@ -160,9 +161,7 @@ pub(super) fn refine(
         } else if opts.orthogonal {
             c = nearest_orthogonal(&c, k);
         }
-        let x32_k = (k < kr).then(|| leading_cols(&x32_r, kr, k));
-        let x32 = x32_k.as_deref().unwrap_or(&x32_r);
-        let y = apply_rows_f32(x32, &to_f32(&c), k);
+        let y = apply_rows_f32(&x32_r, kr, &to_f32(&c), k);
         let prev = map;
         map = (0..n)
             .into_par_iter()
@@ -170,7 +169,7 @@ pub(super) fn refine(
                 let starts: Vec<u32> = std::iter::once(prev[v])
                     .chain(graph.neighbours(v).iter().map(|&(w, _)| prev[w as usize]))
                     .collect();
-                descend_f32(graph, x32, k, &y[v * k..(v + 1) * k], &dedup(starts))
+                descend_f32(graph, &x32_r, kr, &y[v * k..(v + 1) * k], &dedup(starts))
             })
             .collect();
     }

@@ -119,16 +119,17 @@ fn col_major(m: &Mat<f64>) -> Vec<f64> {
 /// A row-major `(r, k)` buffer is the column-major `(k, r)` matrix `Xᵀ`, so this computes
 /// `Yᵀ = Cᵀ Xᵀ`, one sequential product per block of rows, the blocks in parallel.
 pub fn apply_rows(x: &[f64], c: &[f64], k: usize) -> Vec<f64> {
-    apply_rows_as(x, c, k, 1.0)
+    apply_rows_as(x, k, c, k, 1.0)
 }
 
 /// [`apply_rows`] in single precision (the searches' copy of the basis, see
-/// `nn::descend_f32`): half the memory traffic and twice the SIMD width.
-pub fn apply_rows_f32(x: &[f32], c: &[f32], k: usize) -> Vec<f32> {
-    apply_rows_as(x, c, k, 1.0)
+/// `nn::descend_f32`): half the memory traffic and twice the SIMD width. It reads the leading
+/// `k` columns of `x` (`(r, stride)` row-major) in place; the result is `(r, k)` row-major.
+pub fn apply_rows_f32(x: &[f32], stride: usize, c: &[f32], k: usize) -> Vec<f32> {
+    apply_rows_as(x, stride, c, k, 1.0)
 }
 
-fn apply_rows_as<T>(x: &[T], c: &[T], k: usize, one: T) -> Vec<T>
+fn apply_rows_as<T>(x: &[T], stride: usize, c: &[T], k: usize, one: T) -> Vec<T>
 where
     T: faer::traits::ComplexField + Copy + Send + Sync + Default,
 {
@@ -136,17 +137,18 @@ where
     use faer::{Accum, MatMut, MatRef, Par};
     use rayon::prelude::*;
     const RB: usize = 512;
-    let mut y = vec![T::default(); x.len()];
+    assert!(k <= stride && x.len() % stride == 0);
+    let mut y = vec![T::default(); x.len() / stride * k];
     let ct = MatRef::from_column_major_slice(c, k, k).transpose();
     y.par_chunks_mut(RB * k)
-        .zip(x.par_chunks(RB * k))
+        .zip(x.par_chunks(RB * stride))
         .for_each(|(yb, xb)| {
-            let rows = xb.len() / k;
+            let rows = xb.len() / stride;
             matmul(
                 MatMut::from_column_major_slice_mut(yb, k, rows),
                 Accum::Replace,
                 ct,
-                MatRef::from_column_major_slice(xb, k, rows),
+                MatRef::from_column_major_slice_with_stride(xb, k, rows, stride),
                 one,
                 Par::Seq,
             );
@@ -266,6 +268,30 @@ mod tests {
             for j in 0..k {
                 let want: f64 = (0..k).map(|i| x[v * k + i] * c[j * k + i]).sum();
                 assert!((y[v * k + j] - want).abs() < 1e-12, "row {v} col {j}");
+            }
+        }
+    }
+
+    #[test]
+    fn apply_rows_f32_on_leading_columns_is_apply_rows_of_those_columns_bit_for_bit() {
+        // Rows of 9 columns, of which the leading 7 are used: the trailing two must not be read,
+        // and the product must be the one of the copied columns (the dense iterations' maps
+        // depend on it to the last bit).
+        let (r, stride, k) = (1100, 9, 7);
+        let wide: Vec<f32> = noise(r, stride, 5).iter().map(|&x| x as f32).collect();
+        let lead: Vec<f32> = wide
+            .chunks(stride)
+            .flat_map(|row| row[..k].to_vec())
+            .collect();
+        let c: Vec<f32> = noise(k, k, 6).iter().map(|&x| x as f32).collect();
+        let y = apply_rows_f32(&wide, stride, &c, k);
+        assert_eq!(y.len(), r * k);
+        let want = apply_rows_f32(&lead, k, &c, k);
+        assert!(y.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()));
+        for v in [0, 511, 512, 1099] {
+            for j in 0..k {
+                let d: f32 = (0..k).map(|i| lead[v * k + i] * c[j * k + i]).sum();
+                assert!((y[v * k + j] - d).abs() < 1e-5, "row {v} col {j}");
             }
         }
     }

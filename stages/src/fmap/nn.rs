@@ -98,18 +98,22 @@ pub fn descend(graph: &EdgeGraph, targets: &[f64], d: usize, query: &[f64], star
     })
 }
 
-/// [`descend`] in single precision (`targets` `(n_verts, d)` and `query` `(d,)` as `f32`):
-/// half the memory traffic, which is what the descent costs on large meshes; like
+/// [`descend`] in single precision, on the leading `query.len()` columns of `targets`
+/// (`(n_verts, stride)` row-major, `f32`): half the memory traffic, which is what the descent
+/// costs on large meshes, and no copy of the leading columns when ZoomOut's sizes grow; like
 /// [`nearest_rows`], only near-ties can end differently.
 pub fn descend_f32(
     graph: &EdgeGraph,
     targets: &[f32],
-    d: usize,
+    stride: usize,
     query: &[f32],
     starts: &[u32],
 ) -> u32 {
+    let d = query.len();
+    debug_assert!(d <= stride);
     descend_by(graph, starts, |v| {
-        sq_dist_f32(&targets[v as usize * d..(v as usize + 1) * d], query) as f64
+        let row = v as usize * stride;
+        sq_dist_f32(&targets[row..row + d], query) as f64
     })
 }
 
@@ -268,6 +272,12 @@ mod tests {
             assert_eq!(descend(&graph, &targets, 3, q, &[0, 5, 0]), want);
             let q32: Vec<f32> = q.iter().map(|&x| x as f32).collect();
             assert_eq!(descend_f32(&graph, &t32, 3, &q32, &[7]), want);
+            // The same rows with two trailing columns that the search must not read.
+            let wide: Vec<f32> = t32
+                .chunks(3)
+                .flat_map(|r| [r[0], r[1], r[2], 9.0, -9.0])
+                .collect();
+            assert_eq!(descend_f32(&graph, &wide, 5, &q32, &[7]), want);
         }
     }
 

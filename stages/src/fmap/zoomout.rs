@@ -428,13 +428,6 @@ pub(super) fn take_rows(x: &[f64], d: usize, rows: &[u32]) -> Vec<f64> {
     out
 }
 
-/// The first `k` columns of the row-major `(·, d)` buffer `x`, row-major.
-pub(super) fn leading_cols<T: Copy>(x: &[T], d: usize, k: usize) -> Vec<T> {
-    x.chunks(d)
-        .flat_map(|row| row[..k].iter().copied())
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
