@@ -24,6 +24,7 @@ use crate::mesh::{cross, dot, sub, Mesh};
 
 /// Heat kernel signatures the operators are built on: this many time scales, log-spaced
 /// between `4 ln 10 / λ_max` and `4 ln 10 / λ_1` (Sun, Ovsjanikov & Guibas 2009).
+/// Sensitivity: `docs/sensitivity.md` § Constants of the fmap stage.
 pub const HKS_SCALES: usize = 4;
 /// Eigenpairs the heat kernel signatures are summed over (the descriptors' `k`).
 const HKS_K: usize = 100;

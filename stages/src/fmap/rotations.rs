@@ -25,6 +25,7 @@ pub const RETURN: f64 = 0.05;
 /// A map keeps the orientation when it reverses fewer than this fraction of the probe
 /// triangles (the threshold ZoomOut's selection uses, `zoomout::KEEPS`: the measure is noisy
 /// on thin parts, a reflection reverses 0.7–1).
+/// Sensitivity: `docs/sensitivity.md` § Constants of the fmap stage.
 pub const KEEPS: f64 = 0.3;
 
 /// `a ∘ b`: `v ↦ a[b[v]]`, −1 where either is undefined, `(n_verts,)`.

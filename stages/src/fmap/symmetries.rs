@@ -446,12 +446,14 @@ fn drop_far_globals(emb: &Embedding, maps: &mut Vec<SymmetryMap>) {
 /// or more have images within [`NEAR`] × the diameter of that map's (biharmonic distance).
 pub const SAME_MAP: f64 = 0.8;
 /// See [`SAME_MAP`].
+/// Sensitivity: `docs/sensitivity.md` § Constants of the fmap stage.
 const NEAR: f64 = 0.05;
 /// A seeded map is dropped when more than this fraction of probe vertices stay within
 /// [`FIXED_RADIUS`] × diameter of themselves: a mirror seed of a posed human (front ↔ back)
 /// can fall into the identity on the torso, fixing 25–37 % of it, where the reflection
 /// fixes 2–5 % (the thin band along its plane). `characterize` orders global maps that fix
 /// more than 20 % of the area last for the same reason.
+/// Sensitivity: `docs/sensitivity.md` § Constants of the fmap stage.
 pub(super) const SEED_MAX_FIXED: f64 = 0.2;
 /// See [`SEED_MAX_FIXED`].
 const FIXED_RADIUS: f64 = 0.01;
@@ -580,6 +582,7 @@ fn add_arm_turn(shape: Shape, samples: &[u32], maps: &mut Vec<SymmetryMap>, opts
 
 /// A map fixing more than this fraction of the vertices is near the identity (which has no
 /// distortion at all), never a reflection: it is neither promoted nor accepted as a refit.
+/// Sensitivity: `docs/sensitivity.md` § Constants of the fmap stage.
 const MAX_FIXED: f64 = 0.25;
 
 /// Fraction of the vertices `map` sends to themselves.

@@ -138,6 +138,7 @@ impl Default for ZoomOutOptions {
 /// fraction of the sample triangles, and *reverses* it above [`REVERSES`]. The measure is
 /// noisy on thin parts (on a SHREC'07 ant the correct run reversed 0.22 and a wrong one
 /// 0.52; on a fish the correct one 0.35), hence the wide margin between the two.
+/// Sensitivity: `docs/sensitivity.md` § Constants of the fmap stage.
 pub(super) const KEEPS: f64 = 0.3;
 /// See [`KEEPS`].
 pub(super) const REVERSES: f64 = 0.7;
