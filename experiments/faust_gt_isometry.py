@@ -19,11 +19,11 @@ Usage (numpy and scipy, e.g. the peer venv of ../shared/bench):
     python experiments/faust_gt_isometry.py --symflow target/release/symflow --run RUN \
         --data ../shared/data/faust_5k
 """
-import argparse, os, subprocess, tempfile
+import argparse, subprocess, tempfile
 import numpy as np, scipy.sparse.csgraph as cg
 from scipy.spatial import cKDTree
 
-from meshes import edge_graph, read_off
+from meshes import edge_graph, mesh_names, mirror_pairs, read_off
 
 
 def errors(G, T, a, b, scale):
@@ -41,7 +41,7 @@ def main():
     ap.add_argument("--k", type=int, default=100)
     args = ap.parse_args()
     rng = np.random.default_rng(0)
-    names = sorted(f[:-4] for f in os.listdir(f"{args.data}/meshes") if f.endswith(".off"))
+    names = mesh_names(args.data)
     cols = ("mesh  gt_roundtrip  gt_distortion  our_distortion  our_error  oracle_k  "
             "oracle_zoomout  plane_mirror")
     print(cols)
@@ -54,8 +54,7 @@ def main():
         mass = np.zeros(len(V))
         np.add.at(mass, F.ravel(), np.repeat(tri / 3, 3))
         mass /= mass.sum()
-        a = np.loadtxt(f"{args.data}/corres/{name}.vts", int) - 1
-        b = np.loadtxt(f"{args.data}/corres/{name}.sym.vts", int) - 1
+        a, b = mirror_pairs(args.data, name)
         ours = np.loadtxt(f"{args.run}/{name}/symmetry-0.map", int)
         # GT as a vertex map (first pair of each source), and its round trip.
         gt = -np.ones(len(V), int)

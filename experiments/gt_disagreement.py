@@ -14,10 +14,10 @@ Usage (numpy and scipy, e.g. the peer venv of ../shared/bench):
     symflow run pipelines/symmetry.ron ../shared/data/tosca_5k/meshes --out RUN
     python experiments/gt_disagreement.py --run RUN --data ../shared/data/tosca_5k
 """
-import argparse, os
+import argparse
 import numpy as np, scipy.sparse.csgraph as cg
 
-from meshes import edge_graph, read_off
+from meshes import edge_graph, mesh_names, mirror_pairs, read_off
 
 
 def distortion(G, rows, cols, T, scale):
@@ -34,7 +34,7 @@ def main():
     ap.add_argument("--apart", type=float, default=0.04)
     args = ap.parse_args()
     rng = np.random.default_rng(0)
-    names = sorted(f[:-4] for f in os.listdir(f"{args.data}/meshes") if f.endswith(".off"))
+    names = mesh_names(args.data)
     print("mesh  mean_error  apart_fraction  apart_share_of_error  "
           "apart_distortion_ours  apart_distortion_gt  rest_distortion_ours  rest_distortion_gt")
     for name in names:
@@ -42,8 +42,7 @@ def main():
         G = edge_graph(V, F)
         tri = 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
         scale = np.sqrt(tri.sum())
-        a = np.loadtxt(f"{args.data}/corres/{name}.vts", int) - 1
-        b = np.loadtxt(f"{args.data}/corres/{name}.sym.vts", int) - 1
+        a, b = mirror_pairs(args.data, name)
         ours = np.loadtxt(f"{args.run}/{name}/symmetry-0.map", int)
         img, inv = np.unique(ours[a], return_inverse=True)
         err = cg.dijkstra(G, indices=img)[inv, b] / scale

@@ -1,5 +1,7 @@
-"""Mesh helpers shared by the experiment scripts (numpy, scipy): an OFF reader and the
-edge graph that Dijkstra geodesics run on."""
+"""Mesh helpers shared by the experiment scripts (numpy, scipy): an OFF reader, the edge
+graph that Dijkstra geodesics run on, a dataset's mesh names and its mirror ground truth."""
+import os
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -19,3 +21,16 @@ def edge_graph(V, F):
     w = np.linalg.norm(V[e[:, 0]] - V[e[:, 1]], axis=1)
     G = sp.coo_matrix((w, (e[:, 0], e[:, 1])), shape=(len(V),) * 2).tocsr()
     return G.maximum(G.T)
+
+
+def mesh_names(data):
+    """The meshes of a dataset folder laid out as `../shared/data/<set>`: `meshes/<name>.off`."""
+    return sorted(f[:-4] for f in os.listdir(f"{data}/meshes") if f.endswith(".off"))
+
+
+def mirror_pairs(data, name):
+    """The self-symmetry ground truth of `corres/<name>.vts` / `.sym.vts` (1-based files) as
+    0-based source and image vertex arrays."""
+    a = np.loadtxt(f"{data}/corres/{name}.vts", int) - 1
+    b = np.loadtxt(f"{data}/corres/{name}.sym.vts", int) - 1
+    return a, b
