@@ -12,7 +12,7 @@ use crate::support::{json_vec, succeed, symflow};
 use std::path::{Path, PathBuf};
 
 use symflow::eval::{ground_truth_beside, score_map, Score, ScoreOptions};
-use symflow::stages::mesh::{clean, read_mesh, CleanOptions, ReadOptions};
+use symflow::stages::mesh::{clean, read_mesh, CleanOptions, Mesh, ReadOptions};
 
 use symflow::stages::detect::{detect_symmetries, DetectOptions};
 use symflow::stages::fmap::{Origin, SymmetryKind};
@@ -67,6 +67,12 @@ fn scores(data: &Path, folder: &str, filter: impl Fn(&Path) -> bool) -> Vec<(Str
     }
     assert!(!out.is_empty(), "no scored mesh in {folder}");
     out
+}
+
+/// The mesh at `path`, read and cleaned with the defaults (`name` labels its errors).
+fn cleaned(path: &Path, name: &str) -> Mesh {
+    let raw = read_mesh(path, &ReadOptions::default()).unwrap();
+    clean(&raw, name, &CleanOptions::default()).unwrap().0
 }
 
 fn mean_of(s: &[(String, Score)]) -> f64 {
@@ -412,8 +418,7 @@ fn shrec07_teddy_162_symmetry_0_is_the_seeded_mirror_named_by_its_involution() {
     };
     let f = data.join("shrec07_watertight/meshes/162.off");
     let gt = ground_truth_beside(&f).unwrap().unwrap();
-    let raw = read_mesh(&f, &ReadOptions::default()).unwrap();
-    let (mesh, _) = clean(&raw, "162", &CleanOptions::default()).unwrap();
+    let mesh = cleaned(&f, "162");
     let score = |map: &[i32]| {
         score_map(
             &mesh,
@@ -482,8 +487,7 @@ fn camel_gallop_08_symmetry_0_is_a_mirror_when_the_vote_found_only_a_turn() {
         return;
     };
     let f = data.join("camel_gallop/meshes/camel-gallop-08.off");
-    let raw = read_mesh(&f, &ReadOptions::default()).unwrap();
-    let (mesh, _) = clean(&raw, "camel-gallop-08", &CleanOptions::default()).unwrap();
+    let mesh = cleaned(&f, "camel-gallop-08");
     let d = detect(&mesh);
     let s0 = &d.report.symmetries[0];
     eprintln!(
@@ -517,8 +521,7 @@ fn the_lions_mirror_with_a_tail_on_its_plane_measures_the_further_global_maps() 
         return;
     };
     let f = data.join("nogt_selfsymm/lion09.off");
-    let raw = read_mesh(&f, &ReadOptions::default()).unwrap();
-    let (mesh, _) = clean(&raw, "lion09", &CleanOptions::default()).unwrap();
+    let mesh = cleaned(&f, "lion09");
     let d = detect(&mesh);
     let syms = &d.report.symmetries;
     let globals: Vec<_> = syms
@@ -736,8 +739,7 @@ fn scored_errors_lie_between_the_straight_line_and_edge_path_errors() {
     ] {
         let path = data.join(f);
         let gt = ground_truth_beside(&path).unwrap().unwrap();
-        let raw = read_mesh(&path, &ReadOptions::default()).unwrap();
-        let (mesh, _) = clean(&raw, f, &CleanOptions::default()).unwrap();
+        let mesh = cleaned(&path, f);
         let map = &detect(&mesh).report.symmetries[0].map;
         // 200 pairs, evenly spaced, as the scorer picks them with `max_pairs: 200`.
         let opts = ScoreOptions {
