@@ -125,6 +125,9 @@ pub fn collect_items(inputs: &[String], max_file_bytes: u64) -> Result<Vec<Item>
     Ok(items)
 }
 
+/// The mesh files under `dir`, recursively. A symbolic link to a file counts as the file
+/// (a folder of links into a dataset is a batch); links to folders are not followed, so a
+/// link cycle cannot loop, and a dangling link is skipped.
 fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
     for entry in std::fs::read_dir(dir)? {
         let entry = entry?;
@@ -132,7 +135,7 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
         let ft = entry.file_type()?;
         if ft.is_dir() {
             walk(&p, out)?;
-        } else if ft.is_file()
+        } else if (ft.is_file() || (ft.is_symlink() && p.is_file()))
             && p.extension()
                 .and_then(|e| e.to_str())
                 .is_some_and(|e| MESH_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
@@ -214,5 +217,24 @@ mod tests {
         assert_eq!(unique_name("cat", &mut taken), "cat");
         assert_eq!(unique_name("CAT", &mut taken), "CAT-2");
         assert_eq!(unique_name("cat", &mut taken), "cat-3");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_folder_of_links_to_meshes_is_a_batch_and_folder_links_and_dangling_links_are_not_followed()
+    {
+        let dir = std::env::temp_dir().join(format!("symflow-items-links-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let (data, batch) = (dir.join("data"), dir.join("batch"));
+        std::fs::create_dir_all(&data).unwrap();
+        std::fs::create_dir_all(&batch).unwrap();
+        std::fs::write(data.join("a.off"), "OFF\n0 0 0\n").unwrap();
+        std::os::unix::fs::symlink(data.join("a.off"), batch.join("a.off")).unwrap();
+        std::os::unix::fs::symlink(data.join("gone.off"), batch.join("gone.off")).unwrap();
+        std::os::unix::fs::symlink(&batch, batch.join("loop")).unwrap();
+        let mut found = Vec::new();
+        walk(&batch, &mut found).unwrap();
+        assert_eq!(found, vec![batch.join("a.off")]);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
