@@ -40,6 +40,7 @@ pub fn symmetries_json(mesh: &str, source: &str, report: &SymmetryReport) -> ser
                     Origin::Composition => "composition",
                 },
                 "reversed": s.reversed,
+                "displacement": s.displacement,
                 "involution_error": s.involution_error,
                 "closure_error": s.closure_error,
                 "confidence": s.confidence,

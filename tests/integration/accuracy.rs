@@ -408,7 +408,7 @@ fn face_sfm_dense_mirror_mean_error_under_0_001() {
 /// Teddy 162: the vote finds no reflection to trust, so mirror planes in space seed more
 /// maps (`fmap.unsure_seeds`), and symmetry 0 is the seeded one that follows the ground
 /// truth. It is not the least distorted reflection (a front ↔ back map is): the rule's
-/// involution branch (6) names it, within 2 × that distortion and much closer to its own
+/// involution branch (6) names it, within 3 × that distortion and much closer to its own
 /// inverse. Without the seeds symmetry 0 is the voted turn, which fails.
 #[test]
 fn shrec07_teddy_162_symmetry_0_is_the_seeded_mirror_named_by_its_involution() {

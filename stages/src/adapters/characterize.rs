@@ -9,7 +9,7 @@ use crate::stage::{LoadedMesh, ParamsError, StageCtx, StageError};
 
 stage!(
     /// The `characterize` stage.
-    CharacterizeStage(CharacterizeOptions) = "characterize" v 9,
+    CharacterizeStage(CharacterizeOptions) = "characterize" v 10,
     [mesh: Mesh, embedding: Embedding, symmetries: Symmetries] -> report: Report, check, compute,
     "off-diagonality ⟨W,|C|⟩/Σ|C| per symmetry, 1-D symmetry space clusters, distortion, coverage"
 );

@@ -14,7 +14,7 @@
 //! 4. **Found before derived.** Maps found from evidence, the vote's pairs or a mirror plane
 //!    in space, come before the turn seeded by a cycle of arms, then compositions of other
 //!    maps: a derived map is reported for completeness, not to replace what was found.
-//! 5. **About as isometric.** A global map within `near_distortion` (2) × the least
+//! 5. **About as isometric.** A global map within `near_distortion` (3) × the least
 //!    distortion of those tied with it so far (at least `DISTORTION_FLOOR`, 0.01) comes
 //!    before those farther.
 //! 6. **Its own inverse.** Among those, the one closest to returning each point after `n`
@@ -176,6 +176,7 @@ mod tests {
             fixed,
             reversed: if order.is_some() { 0.0 } else { 1.0 },
             order,
+            displacement: 0.3,
             involution_error: 0.0,
             closure_error: 0.0,
             offdiag_score: 0.0,
@@ -254,26 +255,26 @@ mod tests {
             sym(Global, 0.0, Some(4), Composition, 0.01),
         );
         decides(4, &r4, &c4);
-        // 5: within 2 × the least distortion before a more involutive map beyond it.
+        // 5: within 3 × the least distortion before a more involutive map beyond it.
         let (mut near, mut far) = (
             sym(Global, 0.0, None, Vote, 0.024),
-            sym(Global, 0.0, None, Extrinsic, 0.05),
+            sym(Global, 0.0, None, Extrinsic, 0.08),
         );
         (near.closure_error, far.closure_error) = (0.03, 0.0);
         decides(5, &near, &far);
-        // The bound is measured from the least distortion of the tie class: 0.05 is near
-        // 0.03 alone, and beyond 2 × 0.024 once that map is there.
+        // The bound is measured from the least distortion of the tie class: 0.08 is near
+        // 0.03 alone, and beyond 3 × 0.024 once that map is there.
         let mut mid = sym(Global, 0.0, None, Vote, 0.03);
         mid.closure_error = 0.01;
         let mut v = vec![mid.clone(), far.clone()];
         order_symmetries(&mut v, &CharacterizeOptions::default());
         assert_eq!(
             v[0], far,
-            "0.05 is within 2 × 0.03: the more involutive first"
+            "0.08 is within 3 × 0.03: the more involutive first"
         );
         let mut v = vec![far.clone(), mid.clone(), near.clone()];
         order_symmetries(&mut v, &CharacterizeOptions::default());
-        assert_eq!(v[2], far, "0.05 is beyond 2 × 0.024: last");
+        assert_eq!(v[2], far, "0.08 is beyond 3 × 0.024: last");
         // 6: the more involutive of two about as isometric maps, a seeded one before a voted.
         let (mut inv, mut less) = (
             sym(Global, 0.0, None, Extrinsic, 0.04),

@@ -28,10 +28,12 @@ pub struct CharacterizeOptions {
     /// fix less, whatever its distortion.
     pub max_fixed: f64,
     /// Global maps within this multiple of the least distortion of those tied with them
-    /// come first, then the most involutive of them (`choice.rs`, branches 5 and 6). 2: the
-    /// factor within which the fmap stage keeps a seeded mirror or a group member as about as
-    /// isometric (`MAX_SEED_DISTORTION`, `MEMBER_DISTORTION`). Sensitivity:
-    /// `docs/sensitivity.md` § Symmetry 0.
+    /// come first, then the most involutive of them (`choice.rs`, branches 5 and 6). 3: the
+    /// mirror a person names is not always the most isometric reflection; a seated teddy's
+    /// left ↔ right mirror is 1.5–2.6 × as distorted as its front ↔ back flip (SHREC'07
+    /// teddies held out of the shared data: 163, 170, 178), and 3 holds them with a margin.
+    /// 3–8 give the same symmetry 0 on every shared and held-out shape; 2 fails teddy 178.
+    /// Sensitivity: `docs/sensitivity.md` § Symmetry 0 and § Held-out shapes.
     pub near_distortion: f64,
     /// A global map whose images agree with those of a global map ranked before it on at
     /// least this fraction of the probes (within 5 % of the diameter) is a repeat: dropped,
@@ -49,7 +51,7 @@ impl Default for CharacterizeOptions {
             distortion_probes: 200,
             fixed_radius: 0.01,
             max_fixed: 0.2,
-            near_distortion: 2.0,
+            near_distortion: 3.0,
             repeat_agreement: SAME_MAP,
         }
     }
@@ -82,6 +84,11 @@ pub struct CharacterizedSymmetry {
     /// `T∘T` is defined) to its image under `T∘T`, over the diameter. About 0 for a
     /// reflection, large for a rotation of order above 2.
     pub involution_error: f64,
+    /// How far the map carries the shape, `‖T − id‖`: mean biharmonic distance from a probe
+    /// vertex to its image, over the diameter. A mirror that swaps the sides (a teddy's
+    /// arms, legs and ears) moves the shape farther than one that folds each limb onto
+    /// itself (its front ↔ back flip); `choice.rs` reads it.
+    pub displacement: f64,
     /// `‖Tⁿ − id‖` with `n` the order (2 for a reflection or a partial map: the involution
     /// error), measured as `involution_error`.
     pub closure_error: f64,
@@ -153,6 +160,7 @@ pub fn characterize(
                     .sum(),
                 reversed: s.reversed,
                 order: s.order,
+                displacement: return_error(emb, &probes, &s.map, 1).unwrap_or(0.0),
                 involution_error: return_error(emb, &probes, &s.map, 2).unwrap_or(0.0),
                 closure_error: return_error(emb, &probes, &s.map, s.order.unwrap_or(2))
                     .unwrap_or(0.0),
@@ -319,6 +327,42 @@ mod tests {
         assert_eq!(
             (0..3).map(|i| r.symmetries[i].id).collect::<Vec<_>>(),
             [0, 1, 2]
+        );
+    }
+
+    /// The displacement `‖T − id‖` is 0 for the identity, and a mirror across the ring
+    /// (swapping the torus's two halves) carries the shape farther than one across the tube
+    /// (folding each cross-section onto itself), as a teddy's left ↔ right mirror carries it
+    /// farther than its front ↔ back flip.
+    #[test]
+    fn displacement_is_zero_for_the_identity_and_larger_for_the_mirror_that_swaps_halves() {
+        let (mesh, emb) = torus_and_embedding();
+        let maps = vec![
+            sym(SymmetryKind::Global, 30, torus_map(|i, j| (i, j))),
+            sym(SymmetryKind::Global, 20, torus_map(|i, j| (i, MINOR - j))),
+            sym(SymmetryKind::Global, 10, torus_map(|i, j| (MAJOR - i, j))),
+        ];
+        let syms = Symmetries {
+            n_verts: mesh.n_verts(),
+            maps,
+        };
+        let opts = CharacterizeOptions {
+            repeat_agreement: 0.0,
+            ..Default::default()
+        };
+        let r = characterize(&mesh, &emb, &syms, &opts);
+        let by = |support: u32| {
+            r.symmetries
+                .iter()
+                .find(|s| s.support == support)
+                .expect("kept")
+                .displacement
+        };
+        let (identity, tube, ring) = (by(30), by(20), by(10));
+        assert_eq!(identity, 0.0);
+        assert!(
+            tube > 0.0 && ring > 1.5 * tube && ring < 1.0,
+            "{tube} {ring}"
         );
     }
 }
