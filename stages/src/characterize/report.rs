@@ -87,7 +87,8 @@ pub struct CharacterizedSymmetry {
     /// How far the map carries the shape, `‖T − id‖`: mean biharmonic distance from a probe
     /// vertex to its image, over the diameter. A mirror that swaps the sides (a teddy's
     /// arms, legs and ears) moves the shape farther than one that folds each limb onto
-    /// itself (its front ↔ back flip); `choice.rs` reads it.
+    /// itself (its front ↔ back flip). Reported for the reader; the rule of `choice.rs`
+    /// does not use it (`docs/sensitivity.md` § Held-out shapes says why).
     pub displacement: f64,
     /// `‖Tⁿ − id‖` with `n` the order (2 for a reflection or a partial map: the involution
     /// error), measured as `involution_error`.
