@@ -44,6 +44,7 @@ pub fn symmetries_json(mesh: &str, source: &str, report: &SymmetryReport) -> ser
                 "involution_error": s.involution_error,
                 "closure_error": s.closure_error,
                 "confidence": s.confidence,
+                "margin": s.margin,
                 "support": s.support,
                 "coverage": s.coverage,
                 "distortion": s.distortion,
@@ -178,9 +179,12 @@ fn warn_if_unsure(item: &str, r: &SymmetryReport) {
         .first()
         .filter(|s| s.confidence < LOW_CONFIDENCE)
     {
+        let margin = s
+            .margin
+            .map_or(String::new(), |m| format!(", margin to its rival {m:.2}"));
         tracing::warn!(
             "{item}: symmetry 0 has a low confidence {:.2} (< {LOW_CONFIDENCE}: distortion \
-             {:.4}, closure error {:.4}); check it, or compare the other symmetries",
+             {:.4}, closure error {:.4}{margin}); check it, or compare the other symmetries",
             s.confidence,
             s.distortion,
             s.closure_error

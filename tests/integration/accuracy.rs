@@ -783,7 +783,7 @@ fn scored_errors_lie_between_the_straight_line_and_edge_path_errors() {
 
 /// `symflow run` says when symmetry 0 is unsure: teddy 162's (the least isometric of the
 /// shared data's: its seeded mirror has distortion 0.041) gets a warning, wolf0's none, and
-/// both confidences are recorded.
+/// both confidences are recorded, with symmetry 0's margin over its rival.
 #[test]
 fn run_warns_on_a_low_confidence_symmetry_0_only() {
     let Some(data) = data_dir("low-confidence warning") else {
@@ -806,13 +806,32 @@ fn run_warns_on_a_low_confidence_symmetry_0_only() {
     };
     assert!(warned("162"), "no warning for 162: {err}");
     assert!(!warned("wolf0"), "a warning for wolf0: {err}");
-    let confidence = |item: &str| {
-        let doc: serde_json::Value =
-            serde_json::from_slice(&std::fs::read(out.join(item).join("symmetries.json")).unwrap())
-                .unwrap();
-        doc["symmetries"][0]["confidence"].as_f64().unwrap()
+    let doc = |item: &str| -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(out.join(item).join("symmetries.json")).unwrap())
+            .unwrap()
     };
+    let confidence = |item: &str| doc(item)["symmetries"][0]["confidence"].as_f64().unwrap();
     let (low, high) = (confidence("162"), confidence("wolf0"));
     eprintln!("confidence of symmetry 0: 162 {low:.3}, wolf0 {high:.3}");
     assert!(low < 0.5 && high >= 0.5, "162 {low}, wolf0 {high}");
+    // Symmetry 0's confidence is its own (distortion and closure) times its margin's factor
+    // (`characterize.confidence_margin` 2); the margin is recorded on symmetry 0 alone. 162
+    // has two global mirrors, so its seeded one has a rival.
+    for item in ["162", "wolf0"] {
+        let d = doc(item);
+        let syms = d["symmetries"].as_array().unwrap();
+        let f = |s: &serde_json::Value, k: &str| s[k].as_f64().unwrap();
+        let own = (-(f(&syms[0], "distortion") + f(&syms[0], "closure_error")) / 0.05).exp();
+        let factor = syms[0]["margin"]
+            .as_f64()
+            .map_or(1.0, |m| (m / 2.0).min(1.0));
+        let c = f(&syms[0], "confidence");
+        assert!(
+            (c - own * factor).abs() < 1e-9,
+            "{item}: {c} against {own} × {factor}"
+        );
+        assert!(syms[1..].iter().all(|s| s["margin"].is_null()), "{item}");
+    }
+    let m = doc("162")["symmetries"][0]["margin"].as_f64();
+    assert!(m.is_some_and(|m| m > 0.0), "162: margin {m:?}");
 }

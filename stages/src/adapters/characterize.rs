@@ -9,7 +9,7 @@ use crate::stage::{LoadedMesh, ParamsError, StageCtx, StageError};
 
 stage!(
     /// The `characterize` stage.
-    CharacterizeStage(CharacterizeOptions) = "characterize" v 10,
+    CharacterizeStage(CharacterizeOptions) = "characterize" v 11,
     [mesh: Mesh, embedding: Embedding, symmetries: Symmetries] -> report: Report, check, compute,
     "off-diagonality ⟨W,|C|⟩/Σ|C| per symmetry, 1-D symmetry space clusters, distortion, coverage"
 );
@@ -30,7 +30,8 @@ fn check(opts: &mut CharacterizeOptions) -> Result<(), ParamsError> {
         opts.near_distortion >= 1.0,
         "must be ≥ 1 (a map is within any factor ≥ 1 of the least distortion it sets)",
     )?;
-    share("repeat_agreement", opts.repeat_agreement)
+    share("repeat_agreement", opts.repeat_agreement)?;
+    non_negative("confidence_margin", opts.confidence_margin)
 }
 
 /// The report numbers vertices as the source file does (loading may have dropped some).

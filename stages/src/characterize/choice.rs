@@ -63,17 +63,21 @@ pub struct Ranked<'a> {
     pub least: f64,
 }
 
+/// What branches 1–4 look at: two symmetries of one tie class are ordered by branches 5–7
+/// (distortion and closure), so they are rivals for the same place.
+pub fn tie_class(s: &CharacterizedSymmetry, opts: &CharacterizeOptions) -> ([bool; 3], Option<u8>) {
+    (
+        found_key(s, opts),
+        (s.kind == SymmetryKind::Global).then(|| found_rank(s)),
+    )
+}
+
 /// Each symmetry of `syms` with the least distortion of its tie class on branches 1–4.
 pub fn ranked<'a>(
     syms: &'a [CharacterizedSymmetry],
     opts: &CharacterizeOptions,
 ) -> Vec<Ranked<'a>> {
-    let class = |s: &CharacterizedSymmetry| {
-        (
-            found_key(s, opts),
-            (s.kind == SymmetryKind::Global).then(|| found_rank(s)),
-        )
-    };
+    let class = |s: &CharacterizedSymmetry| tie_class(s, opts);
     syms.iter()
         .map(|s| Ranked {
             sym: s,
@@ -155,11 +159,13 @@ pub fn order_symmetries(syms: &mut Vec<CharacterizedSymmetry>, opts: &Characteri
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::fmap::Origin;
 
-    fn sym(
+    /// A symmetry of `kind` fixing `fixed`, of rotation `order` (a reflection: `None`), from
+    /// `origin`, with distortion `d` and no closure error.
+    pub(in crate::characterize) fn sym(
         kind: SymmetryKind,
         fixed: f64,
         order: Option<u32>,
@@ -182,6 +188,7 @@ mod tests {
             offdiag_score: 0.0,
             cluster: 0,
             confidence: 1.0,
+            margin: None,
             pairs: Vec::new(),
             k: 0,
             fmap: Vec::new(),

@@ -8,8 +8,10 @@ mod confidence;
 mod offdiag;
 mod report;
 
-pub use choice::{deciding_branch, order_symmetries, ranked, Ranked};
+pub use choice::{deciding_branch, order_symmetries, ranked, tie_class, Ranked};
 pub use cluster::cluster_1d;
-pub use confidence::{confidence, set_confidence, LOW as LOW_CONFIDENCE};
+pub use confidence::{
+    confidence, margin_factor, rival_margin, set_confidence, LOW as LOW_CONFIDENCE,
+};
 pub use offdiag::{offdiag_score, offdiag_weights};
 pub use report::{characterize, CharacterizeOptions, CharacterizedSymmetry, SymmetryReport};

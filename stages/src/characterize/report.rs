@@ -42,6 +42,13 @@ pub struct CharacterizeOptions {
     /// a seeded map or a composition a repeat (`fmap::SAME_MAP`). 0 keeps every map (the
     /// check is off); sensitivity: `docs/sensitivity.md` § Repeats.
     pub repeat_agreement: f64,
+    /// Symmetry 0's confidence is multiplied by `min(1, margin / confidence_margin)`, its
+    /// margin the error of its rival (the next map the rule told apart from it by
+    /// distortion and closure) over its own (`confidence.rs`). 2: a rival as good halves the
+    /// confidence, one at least twice as bad leaves it, so an exact map is warned on when
+    /// its rival is as good as it. 0: off. Sensitivity:
+    /// `docs/sensitivity.md` § Confidence, the margin.
+    pub confidence_margin: f64,
 }
 
 impl Default for CharacterizeOptions {
@@ -53,6 +60,7 @@ impl Default for CharacterizeOptions {
             max_fixed: 0.2,
             near_distortion: 3.0,
             repeat_agreement: SAME_MAP,
+            confidence_margin: 2.0,
         }
     }
 }
@@ -95,8 +103,13 @@ pub struct CharacterizedSymmetry {
     pub closure_error: f64,
     /// Off-diagonality `⟨W, |C|⟩ / Σ|C|`, the point in the symmetry space.
     pub offdiag_score: f64,
-    /// How far the map can be trusted without ground truth, in [0, 1] (`confidence.rs`).
+    /// How far the map can be trusted without ground truth, in [0, 1] (`confidence.rs`);
+    /// symmetry 0's also counts its `margin`.
     pub confidence: f64,
+    /// Symmetry 0 only: its rival's `distortion + closure_error` over its own, the rival
+    /// being the next map the rule told apart from it by those two alone (`confidence.rs`);
+    /// `None` on the others and when symmetry 0 had no rival.
+    pub margin: Option<f64>,
     /// Cluster in the symmetry space.
     pub cluster: usize,
     /// Voted vertex pairs.
@@ -167,6 +180,7 @@ pub fn characterize(
                     .unwrap_or(0.0),
                 offdiag_score: offdiag_score(&s.fmap, s.k),
                 confidence: 0.0,
+                margin: None,
                 cluster: 0,
                 pairs: s.pairs.clone(),
                 k: s.k,
@@ -179,7 +193,7 @@ pub fn characterize(
     // Symmetry 0 and the order after it: `choice.rs`.
     order_symmetries(&mut out, opts);
     drop_repeats(emb, &mut out, opts.repeat_agreement);
-    set_confidence(&mut out);
+    set_confidence(&mut out, opts);
     let scores: Vec<f64> = out.iter().map(|s| s.offdiag_score).collect();
     let clusters = cluster_1d(&scores, opts.cluster_gap);
     for (i, s) in out.iter_mut().enumerate() {
