@@ -263,6 +263,25 @@ fn table(evals: &[ItemEval], sums: &[DatasetSummary]) -> String {
             num(d.mean_error_untorn)
         );
     }
+    for d in sums {
+        let c = &d.confidence;
+        if c.failed[0] + c.passed[0] == 0 {
+            continue;
+        }
+        let _ = writeln!(
+            s,
+            "{}: symmetry 0's confidence is under {} (warned on) for {} of {} failed shapes and {} \
+             of {} passing ones; AUC {} (the chance that a passing shape's is higher than a \
+             failed one's)",
+            d.dataset,
+            symflow_stages::characterize::LOW_CONFIDENCE,
+            c.failed[1],
+            c.failed[0],
+            c.passed[1],
+            c.passed[0],
+            c.auc.map_or("- (needs a failed and a passing shape)".into(), |a| format!("{a:.3}"))
+        );
+    }
     s
 }
 

@@ -17,7 +17,7 @@ pub use run_dir::{
     OrbitEval, SymScore, SymSummary, TruthSource,
 };
 pub use score::{score_map, Score, ScoreError, ScoreOptions, Scorer};
-pub use summary::{summarize, DatasetSummary};
+pub use summary::{summarize, Calibration, DatasetSummary};
 pub use tears::{torn_pairs, MIN_NEIGHBOURS};
 pub use truth::{
     detect_base, full_map_truth, ground_truth_beside, ground_truth_in, GroundTruth, TruthError,

@@ -44,6 +44,8 @@ pub struct SymScore {
     pub id: usize,
     /// Its kind (`global` or `partial`).
     pub kind: String,
+    /// Its `confidence` in `symmetries.json` (absent in outputs older than it).
+    pub confidence: Option<f64>,
     /// The score.
     pub score: Score,
 }
@@ -332,7 +334,12 @@ fn evaluate_into(
                 mean: score.mean,
                 under_025: score.fraction_under(0.25),
             });
-            let this = SymScore { id, kind, score };
+            let this = SymScore {
+                id,
+                kind,
+                confidence: s["confidence"].as_f64(),
+                score,
+            };
             if i == 0 {
                 out.symmetry0 = Some(this.clone());
             }

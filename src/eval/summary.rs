@@ -37,6 +37,55 @@ pub struct DatasetSummary {
     /// Rotation-orbit landmarks, and those sent to another orbit member by symmetry 0 and
     /// by any symmetry.
     pub orbit_landmarks: [usize; 3],
+    /// How well symmetry 0's confidence tells the failed shapes from the passing ones.
+    pub confidence: Calibration,
+}
+
+/// How symmetry 0's `confidence` separates the scored shapes that fail (under
+/// [`PASS_FRACTION`] of their pairs under 0.25) from those that pass, over the shapes whose
+/// report has a confidence (`docs/sensitivity.md` § Confidence).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Calibration {
+    /// The chance that a passing shape's confidence is above a failing one's, ties counting
+    /// half (the area under the ROC curve): 1 when every failure is below every pass, 0.5 for
+    /// a confidence that knows nothing; `None` without a shape of each kind.
+    pub auc: Option<f64>,
+    /// Failed shapes, and those of them under the warning line
+    /// (`symflow_stages::characterize::LOW_CONFIDENCE`).
+    pub failed: [usize; 2],
+    /// Passing shapes, and those of them under the warning line.
+    pub passed: [usize; 2],
+}
+
+impl Calibration {
+    /// The calibration of `(confidence, passed)` per shape, warned on below `low`.
+    pub fn of(shapes: &[(f64, bool)], low: f64) -> Self {
+        let pick = |passed: bool| -> Vec<f64> {
+            shapes
+                .iter()
+                .filter(|s| s.1 == passed)
+                .map(|s| s.0)
+                .collect()
+        };
+        let (pass, fail) = (pick(true), pick(false));
+        let wins: f64 = pass
+            .iter()
+            .flat_map(|&p| {
+                fail.iter().map(move |&f| match p.total_cmp(&f) {
+                    std::cmp::Ordering::Greater => 1.0,
+                    std::cmp::Ordering::Equal => 0.5,
+                    std::cmp::Ordering::Less => 0.0,
+                })
+            })
+            .sum();
+        let warned = |v: &[f64]| v.iter().filter(|&&c| c < low).count();
+        Self {
+            auc: (!pass.is_empty() && !fail.is_empty())
+                .then(|| wins / (pass.len() * fail.len()) as f64),
+            failed: [fail.len(), warned(&fail)],
+            passed: [pass.len(), warned(&pass)],
+        }
+    }
 }
 
 fn mean(v: impl Iterator<Item = f64>) -> f64 {
@@ -87,6 +136,14 @@ pub fn summarize(items: &[ItemEval]) -> Vec<DatasetSummary> {
                 orbit[1] += o.by_symmetry0;
                 orbit[2] += o.by_any;
             }
+            let calibration: Vec<(f64, bool)> = scored
+                .iter()
+                .filter_map(|i| {
+                    let s0 = i.symmetry0.as_ref().expect("scored");
+                    s0.confidence
+                        .map(|c| (c, s0.score.fraction_under(0.25) >= PASS_FRACTION))
+                })
+                .collect();
             DatasetSummary {
                 dataset: name.to_string(),
                 items: of.len(),
@@ -129,7 +186,36 @@ pub fn summarize(items: &[ItemEval]) -> Vec<DatasetSummary> {
                     .collect(),
                 curve,
                 orbit_landmarks: orbit,
+                confidence: Calibration::of(
+                    &calibration,
+                    symflow_stages::characterize::LOW_CONFIDENCE,
+                ),
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn calibration_counts_pairs_of_a_pass_above_a_failure_and_the_shapes_under_the_line() {
+        // Every pass above every failure: 1; and the shapes under 0.5 of each kind.
+        let c = Calibration::of(
+            &[(0.9, true), (0.6, true), (0.3, false), (0.55, false)],
+            0.5,
+        );
+        assert_eq!(c.auc, Some(1.0));
+        assert_eq!((c.failed, c.passed), ([2, 1], [2, 0]));
+        // One of the four pairs the wrong way, one tied: (2 + 0.5) / 4.
+        let c = Calibration::of(&[(0.9, true), (0.4, true), (0.4, false), (0.7, false)], 0.5);
+        assert_eq!(c.auc, Some(0.625));
+        assert_eq!((c.failed, c.passed), ([2, 1], [2, 1]));
+        // The other way round: 0; no failure: no AUC.
+        let c = Calibration::of(&[(0.1, true), (0.9, false)], 0.5);
+        assert_eq!(c.auc, Some(0.0));
+        assert_eq!(Calibration::of(&[(0.1, true)], 0.5).auc, None);
+        assert_eq!(Calibration::of(&[], 0.5), Calibration::default());
+    }
 }

@@ -17,7 +17,7 @@ use super::item::{load_item, ItemView};
 use super::raster::{render, RenderOptions, View};
 use crate::eval::summarize;
 use crate::eval::ScoreOptions;
-use crate::eval::{evaluate_item, run_items, DatasetSummary, ItemEval, TruthSource};
+use crate::eval::{evaluate_item, run_items, Calibration, DatasetSummary, ItemEval, TruthSource};
 
 /// The interactive view (plain WebGL), copied into every report.
 const VIEWER_JS: &str = include_str!("viewer.js");
@@ -285,6 +285,12 @@ fn saved_eval(run_dir: &Path) -> Option<(BTreeMap<String, f64>, Vec<DatasetSumma
             curve: pairs(&d["curve"]),
             orbit_landmarks: [0, 1, 2]
                 .map(|i| d["orbit_landmarks"][i].as_u64().unwrap_or(0) as usize),
+            // Older evaluations have no calibration.
+            confidence: Calibration {
+                auc: d["confidence"]["auc"].as_f64(),
+                failed: [0, 1].map(|i| d["confidence"]["failed"][i].as_u64().unwrap_or(0) as usize),
+                passed: [0, 1].map(|i| d["confidence"]["passed"][i].as_u64().unwrap_or(0) as usize),
+            },
         })
         .collect();
     Some((means, datasets))

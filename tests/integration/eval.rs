@@ -35,7 +35,7 @@ fn fake_run(run: &Path, item: &str, source: &Path, maps: &[Vec<i32>]) {
             let text: String = m.iter().map(|t| format!("{t}\n")).collect();
             std::fs::write(dir.join(format!("symmetry-{i}.map")), text).unwrap();
             serde_json::json!({"id": i, "kind": if i == 0 { "global" } else { "partial" },
-                "map_file": format!("symmetry-{i}.map")})
+                "map_file": format!("symmetry-{i}.map"), "confidence": 0.3})
         })
         .collect();
     let n = maps[0].len();
@@ -105,6 +105,18 @@ fn eval_scores_identity_mirror_and_shifted_maps_on_a_flat_patch() {
     assert_eq!(item["status"], "scored", "{item}");
     let s0 = &item["symmetry0"]["score"];
     assert!(s0["mean"].as_f64().unwrap() < 1e-9, "exact mirror: {s0}");
+    // The exact mirror passes, and its confidence (0.3) is under the warning line: one
+    // passing shape warned on, none failed, so no AUC.
+    let c = &j["datasets"][0]["confidence"];
+    assert_eq!(
+        (&c["passed"], &c["failed"], &c["auc"]),
+        (
+            &serde_json::json!([1, 1]),
+            &serde_json::json!([0, 0]),
+            &serde_json::Value::Null
+        ),
+        "{c}"
+    );
     assert_eq!(item["best"]["id"], 0);
     // Identity: the error of (x, y) is |1 − 2x| (area 1, so √area = 1). Scored pairs leave
     // out the axis column x = 1/2.
