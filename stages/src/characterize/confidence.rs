@@ -29,8 +29,9 @@
 //! and left out: the support (high on the failures too) and the orientation measure (0.99 on
 //! teddy 177). The margin was first measured as the distortion margin to the next global map
 //! alone (1.00 on teddy 177, whose runner-up was a near copy of it, since dropped as a
-//! repeat: `report.rs`); on the held-out shapes the margin above separates failures from
-//! passes better (`docs/sensitivity.md` § Confidence, the margin).
+//! repeat: `report.rs`). The margin above also counts the closure error, as the rule's
+//! branch 6 does, and is measured on the held-out shapes (`docs/sensitivity.md` § Confidence,
+//! the margin).
 
 use super::choice::tie_class;
 use super::report::{CharacterizeOptions, CharacterizedSymmetry};
