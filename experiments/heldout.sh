@@ -52,6 +52,24 @@ for m in "$out"/shrec07/meshes/*.off; do
   id=$(basename "$m" .off) class=$(( ( $(basename "$m" .off) - 1 ) / 20 + 1 ))
   [ -e "$out/shrec07/corrs/$id.vts" ] && [ -e "$out/shrec07/corrs/$class.sym.info" ] || rm "$m"
 done
+# TOSCA's and SCAPE's landmarks are one file per class (cat.pid, SCAPE's 1.pid), numbered on the
+# class's template: a pose remeshed apart from it (cat11, cat12, centaur6, SCAPE mesh051, 071,
+# 073: other vertex counts, NOFF headers) has no ground truth. Keep the poses with the
+# template's vertex count, the most common one of the class in the clone and SHARED together.
+verts() { awk 'NF && $1 !~ /^#/ && !/OFF/ { print $1; exit }' "$1"; }
+for set in tosca scape; do
+  shared_set=$set; [ "$set" = tosca ] && shared_set=tosca_hires
+  for m in "$out/$set/meshes"/*.off; do
+    class=$(basename "$m" .off | sed 's/[0-9]*$//')
+    template=$(for t in "$out/$set/meshes/$class"[0-9]*.off "$shared/$shared_set/meshes/$class"[0-9]*.off; do
+      [ -e "$t" ] || continue; verts "$t"; done | sort | uniq -c | sort -rn | awk 'NR == 1 { print $2 }')
+    n=$(verts "$m")
+    if [ "$n" != "$template" ]; then
+      echo "$set: left out $(basename "$m"): $n vertices, not the $class template's $template" >&2
+      rm "$m"
+    fi
+  done
+done
 for set in shrec07 tosca scape; do
   echo "$set: $(ls "$out/$set/meshes" | wc -l) meshes in $out/$set/meshes"
 done

@@ -272,6 +272,19 @@ fn evaluate_into(
         return Ok(());
     };
     out.truth_files = gt.files.iter().map(|f| f.display().to_string()).collect();
+    // A vertex the source mesh does not have means the file numbers another mesh (a class's
+    // landmarks on a pose remeshed apart from the class template): none of its pairs can be
+    // trusted, so the shape is not scored rather than scored on the pairs that fit.
+    let named = gt.pairs.iter().flat_map(|&(a, b)| [a, b]);
+    if let Some(v) = named.chain(gt.orbits.iter().flatten().copied()).max() {
+        if v as usize >= n_source {
+            return Err(format!(
+                "the ground truth ({}) names vertex {v} (0-based) but the mesh has {n_source} \
+                 vertices: it numbers another mesh, so the shape is not scored",
+                out.truth_files.join(", ")
+            ));
+        }
+    }
     // Source numbering → processed numbering.
     let kept = &loaded.report.kept_vertices;
     let mut to_proc = vec![u32::MAX; n_source];

@@ -156,6 +156,71 @@ fn eval_scores_identity_mirror_and_shifted_maps_on_a_flat_patch() {
     assert!(curve[5] < 0.2 && curve[10] == 1.0, "curve {curve:?}");
 }
 
+/// Landmarks that name a vertex the mesh does not have belong to another mesh (a class's
+/// landmarks on a pose remeshed apart from its template): the shape is not scored, with the
+/// file and the vertex named, rather than scored on the pairs that happen to fit.
+#[test]
+fn eval_refuses_landmarks_numbered_for_another_mesh() {
+    let n = 20u32;
+    let mesh = shapes::square_patch(n);
+    let nv = mesh.n_verts() as u32;
+    let id = |i: u32, j: u32| j * (n + 1) + i;
+    let root = tempdir("foreign");
+    let src = root.join("set/meshes/patch.off");
+    write_mesh(&src, &mesh);
+    let mirror: Vec<i32> = (0..=n)
+        .flat_map(|j| (0..=n).map(move |i| (i, j)))
+        .map(|(i, j)| id(n - i, j) as i32)
+        .collect();
+    let run = root.join("run");
+    fake_run(&run, "patch", &src, &[mirror]);
+    std::fs::create_dir_all(root.join("set/corrs")).unwrap();
+    std::fs::write(root.join("set/corrs/patch.sym.info"), "0 1\n2 3\n").unwrap();
+    // Control: every landmark on the mesh, the exact mirror scores 0 on both pairs.
+    let pid = [id(2, 5), id(n - 2, 5), id(4, 9), id(n - 4, 9)];
+    let text: String = pid.iter().map(|v| format!("{v} 0 0 0\n")).collect();
+    std::fs::write(root.join("set/corrs/patch.pid"), text).unwrap();
+    let fits = eval_json(&run, &[]);
+    let item = &fits["items"][0];
+    assert_eq!(item["status"], "scored", "{item}");
+    assert_eq!(item["truth_pairs"], 4, "{item}");
+    assert!(item["symmetry0"]["score"]["mean"].as_f64().unwrap() < 1e-9);
+    // One landmark past the last vertex: not scored at all, the pair that fits included,
+    // and `eval` exits 1 (an item failed) with the report on stdout.
+    std::fs::write(
+        root.join("set/corrs/patch.pid"),
+        [id(2, 5), id(n - 2, 5), id(4, 9), nv + 7]
+            .iter()
+            .map(|v| format!("{v} 0 0 0\n"))
+            .collect::<String>(),
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_symflow"))
+        .args(["--threads", "2", "eval"])
+        .arg(&run)
+        .args(["--format", "json"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    let foreign: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let item = &foreign["items"][0];
+    assert_eq!(item["status"], "failed", "{item}");
+    let err = item["error"].as_str().unwrap();
+    assert!(
+        err.contains(&format!("vertex {}", nv + 7))
+            && err.contains("patch.pid")
+            && err.contains("numbers another mesh"),
+        "{err}"
+    );
+    assert!(item["symmetry0"].is_null(), "{item}");
+    let ds = &foreign["datasets"][0];
+    assert_eq!(
+        (&ds["scored"], &ds["failed"]),
+        (&0.into(), &1.into()),
+        "{ds}"
+    );
+}
+
 /// A flat `m`-armed star with a hole in the middle (an annulus whose outer radius swells
 /// into arms), `s` angular steps per arm and `rings` rings spaced geometrically so that cells
 /// are near-square. Vertex `(r, a)` (ring `r` in `0..rings`, angle index `a`) is
