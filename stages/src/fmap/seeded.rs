@@ -5,8 +5,9 @@
 use super::extrinsic::{mirror_seeds, MirrorSeed};
 use super::rotations;
 use super::symmetries::{
-    agreement, clear_global_distortions, defined_probes, near_fixed_fraction, whole_distortion,
-    FmapOptions, Origin, Shape, SymmetryKind, SymmetryMap, SAME_MAP, SEED_MAX_FIXED,
+    agreement, clear_global_distortions, defined_probes, fixed_fraction, near_fixed_fraction,
+    whole_distortion, FmapOptions, Origin, Shape, SymmetryKind, SymmetryMap, SAME_MAP,
+    SEED_MAX_FIXED,
 };
 use super::zoomout::PairSense;
 use crate::bdm::Embedding;
@@ -23,10 +24,17 @@ use crate::characterize::{confidence, LOW_CONFIDENCE as LOW};
 const MAX_SEED_DISTORTION: f64 = 2.0;
 
 /// The best confidence (`characterize::confidence`) of the voted global maps of `maps`, from
-/// their distortion and involution error on 200 probes; 0 when the vote found none.
+/// their distortion and involution error on 200 probes; 0 when the vote found none. A part
+/// identity (more than [`SEED_MAX_FIXED`] of the vertices sent exactly to themselves, the
+/// bound `drop_far_globals` measures the others by) gives no trust: staying in place is nearly
+/// isometric and its own inverse, so its confidence is high while it moves little of the
+/// shape (a held-out TOSCA cat's only voted map besides a poor mirror fixed 0.82 of its
+/// vertices, confidence 0.72). Counted exactly fixed, not near fixed, as there: a human's
+/// true mirror keeps more than 0.2 of the probes near themselves (TOSCA michael0).
 fn voted_trust(emb: &Embedding, maps: &[SymmetryMap]) -> f64 {
     maps.iter()
         .filter(|m| m.kind == SymmetryKind::Global && m.origin == Origin::Vote)
+        .filter(|m| fixed_fraction(&m.map) <= SEED_MAX_FIXED)
         .map(|m| {
             let pr = defined_probes(&[&m.map]);
             let back = rotations::return_error(emb, &pr, &m.map, 2).unwrap_or(0.0);
@@ -131,5 +139,35 @@ pub(super) fn add_extrinsic(
             continue;
         }
         maps.push(m);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmap::rotations::tests::{global, torus_and_embedding, torus_map, N_MAJOR};
+
+    /// Staying in place is exactly isometric and its own inverse: a voted map that fixes the
+    /// shape gives no trust, so the planes seed maps; an exact mirror beside it does.
+    #[test]
+    fn a_part_identity_gives_no_trust_and_a_mirror_does() {
+        let (_, emb) = torus_and_embedding();
+        let identity = global(torus_map(|i, j| (i, j)));
+        let mirror = global(torus_map(|i, j| (N_MAJOR - i, j)));
+        assert!(fixed_fraction(&identity.map) > SEED_MAX_FIXED);
+        let mut alone = vec![identity.clone()];
+        assert_eq!(unsure_fallback(&emb, &mut alone, 3), 3);
+        assert!(
+            alone[0]
+                .notes
+                .iter()
+                .any(|n| n.contains("best confidence 0.00")),
+            "{:?}",
+            alone[0].notes
+        );
+        let mut both = vec![identity, mirror];
+        assert_eq!(unsure_fallback(&emb, &mut both, 3), 0);
+        assert!(both.iter().all(|m| m.notes.is_empty()));
+        assert_eq!(unsure_fallback(&emb, &mut both[..1], 0), 0, "off");
     }
 }

@@ -586,7 +586,7 @@ fn add_arm_turn(shape: Shape, samples: &[u32], maps: &mut Vec<SymmetryMap>, opts
 const MAX_FIXED: f64 = 0.25;
 
 /// Fraction of the vertices `map` sends to themselves.
-fn fixed_fraction(map: &[i32]) -> f64 {
+pub(super) fn fixed_fraction(map: &[i32]) -> f64 {
     let fixed = map
         .iter()
         .enumerate()
