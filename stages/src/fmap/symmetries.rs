@@ -73,7 +73,8 @@ pub struct FmapOptions {
     /// one more global map each, as `extrinsic_seeds` does on every shape (ignored when that
     /// is set; 0: off). A voted map is trusted when its confidence (`characterize::confidence`
     /// of its distortion and involution error, the measures `characterize` reports) reaches
-    /// `characterize::LOW_CONFIDENCE`, the line below which `symflow run` warns. The fallback
+    /// `characterize::LOW_CONFIDENCE`, the line below which `symflow run` warns, and it is no
+    /// part identity (at most 0.2 of its vertices fixed, `SEED_MAX_FIXED`). The fallback
     /// is logged and noted on the first voted map. On the shared data 9 of 98 shapes trigger
     /// it (SHREC'07 teddies 162 and 177, octopuses 126 and 128, five camel poses): on teddy 162
     /// a seeded map is the one that follows the ground-truth mirror, on camel-gallop-08 the
