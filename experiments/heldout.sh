@@ -59,16 +59,19 @@ done
 verts() { awk 'NF && $1 !~ /^#/ && !/OFF/ { print $1; exit }' "$1"; }
 for set in tosca scape; do
   shared_set=$set; [ "$set" = tosca ] && shared_set=tosca_hires
-  for m in "$out/$set/meshes"/*.off; do
-    class=$(basename "$m" .off | sed 's/[0-9]*$//')
-    template=$(for t in "$out/$set/meshes/$class"[0-9]*.off "$shared/$shared_set/meshes/$class"[0-9]*.off; do
-      [ -e "$t" ] || continue; verts "$t"; done | sort | uniq -c | sort -rn | awk 'NR == 1 { print $2 }')
-    n=$(verts "$m")
+  # "<vertices> <class> <file>" per mesh, read once; the template is the class's commonest count.
+  counts=$(for t in "$out/$set/meshes"/*.off "$shared/$shared_set/meshes"/*.off; do
+    [ -e "$t" ] || continue; echo "$(verts "$t") $(basename "$t" .off | sed 's/[0-9]*$//') $t"; done)
+  templates=$(awk '{ n[$2 " " $1]++ } END { for (k in n) print n[k], k }' <<< "$counts" |
+    sort -k1,1nr | awk '!seen[$2]++ { print $2, $3 }')
+  while read -r n class m; do
+    [ "$(dirname "$m")" = "$out/$set/meshes" ] || continue
+    template=$(awk -v c="$class" '$1 == c { print $2 }' <<< "$templates")
     if [ "$n" != "$template" ]; then
       echo "$set: left out $(basename "$m"): $n vertices, not the $class template's $template" >&2
       rm "$m"
     fi
-  done
+  done <<< "$counts"
 done
 for set in shrec07 tosca scape; do
   echo "$set: $(ls "$out/$set/meshes" | wc -l) meshes in $out/$set/meshes"
