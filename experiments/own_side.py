@@ -10,7 +10,8 @@ on their own side.
 For each scored mesh of a `symflow eval --format json` file, and each global reflection that
 was found (not composed), this prints:
 - `fixed`: the fraction of the vertices T moves less than two median edge lengths;
-- `main`: the fraction in the largest connected piece of those, taken as Fix;
+- `main`: the fraction in Fix: the largest connected piece of those, joined with the pieces
+  within `--merge` (0.06 √area) of it;
 - `own_side`: of `--probes` random vertices at least `--far` (√area) from Fix, the fraction
   that T moves less than d(x, Fix), half of what a mirror would;
 - whether it is a reflection (global, no rotation order, orientation reversed on at least half
@@ -44,7 +45,23 @@ def read_mesh(path):
     return V, F
 
 
-def own_side(V, G, h, T, probes, far, rng):
+def fixed_curve(G, fixed, merge):
+    """The largest connected piece of the `fixed` vertices, joined with every other piece that
+    comes within `merge` (√area) of it, again until none does, and every vertex's distance to
+    that set. A correct map leaves its midline in pieces where it moves it by a few edges;
+    `merge` closes such gaps, while a flipped limb's own fixed lines stay apart where they
+    are farther than `merge` from the midline."""
+    _, label = cg.connected_components(G[fixed][:, fixed], directed=False)
+    inside = label == np.bincount(label).argmax()
+    while True:
+        to_fix = cg.dijkstra(G, indices=fixed[inside], min_only=True)
+        near = np.unique(label[~inside & (to_fix[fixed] < merge)])
+        if len(near) == 0:
+            return fixed[inside], to_fix
+        inside |= np.isin(label, near)
+
+
+def own_side(V, G, h, T, probes, far, merge, rng):
     """(fixed, main, own_side, probes counted) of the vertex map T on the mesh (V over √area,
     G its edge graph, h the median edge length); unmapped vertices (T < 0) are left out."""
     valid = T >= 0
@@ -53,9 +70,7 @@ def own_side(V, G, h, T, probes, far, rng):
     fixed = np.where(disp < 2 * h)[0]
     if len(fixed) == 0:
         return 0.0, 0.0, float("nan"), 0
-    _, label = cg.connected_components(G[fixed][:, fixed], directed=False)
-    main = fixed[label == np.bincount(label).argmax()]
-    to_fix = cg.dijkstra(G, indices=main, min_only=True)
+    main, to_fix = fixed_curve(G, fixed, merge)
     pool = np.where(valid & (to_fix > far))[0]
     if len(pool) == 0:
         return len(fixed) / len(V), len(main) / len(V), float("nan"), 0
@@ -70,6 +85,8 @@ def main():
     ap.add_argument("--eval", required=True)
     ap.add_argument("--probes", type=int, default=100)
     ap.add_argument("--far", type=float, default=0.05)
+    ap.add_argument("--merge", type=float, default=0.06,
+                    help="join fixed pieces this near (√area) to the largest; 0: the largest alone")
     ap.add_argument("--only-0", action="store_true", help="symmetry 0 only")
     args = ap.parse_args()
     print("dataset\titem\tid\torigin\treflection\tfixed\tmain\town_side\tprobes\tunder_025\tmean\tconfidence")
@@ -91,7 +108,7 @@ def main():
                 continue
             T = np.loadtxt(f"{args.run}/{it['item']}/{s['map_file']}", int)
             rng = np.random.default_rng(0)
-            fixed, main_, own, n = own_side(V, G, h, T, args.probes, args.far, rng)
+            fixed, main_, own, n = own_side(V, G, h, T, args.probes, args.far, args.merge, rng)
             p = scored.get(s["id"], {})
             print(f"{it['dataset']}\t{it['item']}\t{s['id']}\t{s['origin']}\t{reflection}\t{fixed:.3f}\t"
                   f"{main_:.3f}\t{own:.3f}\t{n}\t{p.get('under_025')}\t{p.get('mean')}\t"
