@@ -7,11 +7,14 @@ import scipy.sparse as sp
 
 
 def read_off(path):
-    """Vertices `(n, 3)` and triangles `(f, 3)` of a triangle-only OFF file."""
+    """Vertices `(n, 3)` and triangles `(f, 3)` of a triangle-only OFF file, or of a NOFF one
+    (a normal after each vertex, as some poses of the held-out clone have)."""
     t = open(path).read().split()
+    width = 6 if t[0] == "NOFF" else 3
     nv, nf = int(t[1]), int(t[2])
-    V = np.array(t[4:4 + 3 * nv], float).reshape(nv, 3)
-    F = np.array(t[4 + 3 * nv:4 + 3 * nv + 4 * nf], int).reshape(nf, 4)[:, 1:]
+    V = np.array(t[4:4 + width * nv], float).reshape(nv, width)[:, :3]
+    s = 4 + width * nv
+    F = np.array(t[s:s + 4 * nf], int).reshape(nf, 4)[:, 1:]
     return V, F
 
 

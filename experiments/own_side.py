@@ -31,18 +31,7 @@ import json
 import numpy as np
 import scipy.sparse.csgraph as cg
 
-from meshes import edge_graph
-
-
-def read_mesh(path):
-    """Vertices and triangles of an OFF or NOFF file (the held-out clone has both)."""
-    t = open(path).read().split()
-    width = 6 if t[0] == "NOFF" else 3
-    nv, nf = int(t[1]), int(t[2])
-    V = np.array(t[4:4 + width * nv], float).reshape(nv, width)[:, :3]
-    s = 4 + width * nv
-    F = np.array(t[s:s + 4 * nf], int).reshape(nf, 4)[:, 1:]
-    return V, F
+from meshes import edge_graph, read_off
 
 
 def fixed_curve(G, fixed, merge):
@@ -96,7 +85,7 @@ def main():
             continue
         syms = json.load(open(f"{args.run}/{it['item']}/symmetries.json"))["symmetries"]
         scored = {p["id"]: p for p in it["per_symmetry"]}
-        V, F = read_mesh(it["source"])
+        V, F = read_off(it["source"])
         area = 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]),
                                     axis=1).sum()
         V = V / np.sqrt(area)
