@@ -7,8 +7,8 @@ d(T p, T x) = 2 d(x, Fix). A map that mirrors the body but flips a limb onto its
 leg's inner side sent to its outer side) moves the limb's points far less than that: they stay
 on their own side.
 
-For each scored mesh of a `symflow eval --format json` file, and each global reflection that
-was found (not composed), this prints:
+For each mesh a `symflow eval --format json` file scores on mirror pairs, its symmetry 0 and
+(without `--only-0`) every other global reflection that was found, not composed, this prints:
 - `fixed`: the fraction of the vertices T moves less than two median edge lengths;
 - `main`: the fraction in Fix: the largest connected piece of those, joined with the pieces
   within `--merge` (0.06 √area) of it;
