@@ -23,7 +23,7 @@ import argparse, subprocess, tempfile
 import numpy as np, scipy.sparse.csgraph as cg
 from scipy.spatial import cKDTree
 
-from meshes import edge_graph, mesh_names, mirror_pairs, read_off
+from meshes import edge_graph, mesh_names, mirror_pairs, read_off, triangle_areas
 
 
 def errors(G, T, a, b, scale):
@@ -49,7 +49,7 @@ def main():
     for name in names:
         V, F = read_off(f"{args.data}/meshes/{name}.off")
         G = edge_graph(V, F)
-        tri = 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
+        tri = triangle_areas(V, F)
         scale = np.sqrt(tri.sum())
         mass = np.zeros(len(V))
         np.add.at(mass, F.ravel(), np.repeat(tri / 3, 3))

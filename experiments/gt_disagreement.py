@@ -17,7 +17,7 @@ Usage (numpy and scipy, e.g. the peer venv of ../shared/bench):
 import argparse
 import numpy as np, scipy.sparse.csgraph as cg
 
-from meshes import edge_graph, mesh_names, mirror_pairs, read_off
+from meshes import edge_graph, mesh_names, mirror_pairs, read_off, triangle_areas
 
 
 def distortion(G, rows, cols, T, scale):
@@ -40,7 +40,7 @@ def main():
     for name in names:
         V, F = read_off(f"{args.data}/meshes/{name}.off")
         G = edge_graph(V, F)
-        tri = 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
+        tri = triangle_areas(V, F)
         scale = np.sqrt(tri.sum())
         a, b = mirror_pairs(args.data, name)
         ours = np.loadtxt(f"{args.run}/{name}/symmetry-0.map", int)

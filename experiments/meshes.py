@@ -18,6 +18,11 @@ def read_off(path):
     return V, F
 
 
+def triangle_areas(V, F):
+    """The area of each triangle `(f,)`, in the units of `V` squared."""
+    return 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
+
+
 def edge_graph(V, F):
     """The symmetric sparse graph of the mesh edges, weighted by their lengths."""
     e = np.vstack([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])

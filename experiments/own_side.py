@@ -31,7 +31,7 @@ import json
 import numpy as np
 import scipy.sparse.csgraph as cg
 
-from meshes import edge_graph, read_off
+from meshes import edge_graph, read_off, triangle_areas
 
 
 def fixed_curve(G, fixed, merge):
@@ -86,9 +86,7 @@ def main():
         syms = json.load(open(f"{args.run}/{it['item']}/symmetries.json"))["symmetries"]
         scored = {p["id"]: p for p in it["per_symmetry"]}
         V, F = read_off(it["source"])
-        area = 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]),
-                                    axis=1).sum()
-        V = V / np.sqrt(area)
+        V = V / np.sqrt(triangle_areas(V, F).sum())
         G = edge_graph(V, F)
         h = np.median(G.data)
         for s in syms:

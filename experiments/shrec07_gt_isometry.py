@@ -19,7 +19,7 @@ import os
 import numpy as np
 import scipy.sparse.csgraph as cg
 
-from meshes import edge_graph, read_off
+from meshes import edge_graph, read_off, triangle_areas
 
 CLASSES = {1: [1, 3, 12], 3: [41, 44, 48], 4: [61, 62, 74], 5: [81, 83, 92],
            9: [162, 165, 177], 12: [221, 224, 229], 20: [381, 384, 393]}
@@ -76,8 +76,7 @@ def main():
                 cols = lm + ours
                 Dall = D[:, cols]
                 m, x = distortion(Dall, list(range(n)), [n + i for i in range(n)], diam)
-                area = 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]],
-                                                     V[F[:, 2]] - V[F[:, 0]]), axis=1).sum()
+                area = triangle_areas(V, F).sum()
                 err = [D[n + i, lm[gt[i]]] / np.sqrt(area) for i in range(n) if gt[i] != i]
                 row += f' {m:9.3f} {x:8.3f} {np.mean(np.array(err) <= 0.25):6.2f}'
             print(row)

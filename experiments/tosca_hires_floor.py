@@ -25,11 +25,11 @@ import numpy as np
 import scipy.sparse.csgraph as cg
 from scipy.spatial import cKDTree
 
-from meshes import edge_graph, read_off
+from meshes import edge_graph, read_off, triangle_areas
 
 
 def area(v, f):
-    return 0.5 * np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1).sum()
+    return triangle_areas(v, f).sum()
 
 
 def icp(x, target, iters=40):
