@@ -88,6 +88,77 @@ impl EdgeGraph {
         }
     }
 
+    /// Lowers `dist` (`(n_verts,)`) to the distances to `sources` where those are shorter,
+    /// visiting only the vertices that improve: adding sources to a set already grown.
+    pub fn lower_from(&self, sources: &[u32], dist: &mut [f64]) {
+        for &s in sources {
+            dist[s as usize] = 0.0;
+        }
+        self.grow(sources.to_vec(), dist, None);
+    }
+
+    /// Buffers for [`EdgeGraph::distance_below`], reused across calls (one per thread).
+    pub fn scratch(&self) -> Scratch {
+        Scratch {
+            dist: vec![f64::INFINITY; self.n_verts()],
+            touched: Vec::new(),
+            heap: BinaryHeap::new(),
+        }
+    }
+
+    /// The distance along edges from `source` to `target` when it is below `radius`, else
+    /// `None`. A* toward `target` over `positions` (`(n_verts,)`, the mesh's): a path through
+    /// `v` is at least as long as the distance along edges to `v` plus the straight line from
+    /// `v` to `target` (edges are straight), so the search stops once that sum reaches
+    /// `radius` and visits little more than it needs.
+    pub fn distance_below(
+        &self,
+        positions: &[[f64; 3]],
+        source: u32,
+        target: u32,
+        radius: f64,
+        s: &mut Scratch,
+    ) -> Option<f64> {
+        let t = positions[target as usize];
+        let line = |v: u32| {
+            let p = positions[v as usize];
+            ((p[0] - t[0]).powi(2) + (p[1] - t[1]).powi(2) + (p[2] - t[2]).powi(2)).sqrt()
+        };
+        let mut found = None;
+        s.dist[source as usize] = 0.0;
+        s.touched.push(source);
+        s.heap.push(Entry(line(source), source));
+        while let Some(Entry(bound, v)) = s.heap.pop() {
+            if bound >= radius {
+                break;
+            }
+            let d = s.dist[v as usize];
+            if v == target {
+                found = Some(d);
+                break;
+            }
+            if bound > d + line(v) {
+                continue;
+            }
+            for &(w, len) in self.neighbours(v as usize) {
+                let nd = d + len;
+                if nd < s.dist[w as usize] {
+                    if s.dist[w as usize].is_infinite() {
+                        s.touched.push(w);
+                    }
+                    s.dist[w as usize] = nd;
+                    s.heap.push(Entry(nd + line(w), w));
+                }
+            }
+        }
+        for &v in &s.touched {
+            s.dist[v as usize] = f64::INFINITY;
+        }
+        s.touched.clear();
+        s.heap.clear();
+        found
+    }
+
     /// Geodesic Voronoi cells along edges: for every vertex, the index (into `sources`) of its
     /// nearest source, `(n_verts,)`; `u32::MAX` where unreachable.
     pub fn voronoi(&self, sources: &[u32]) -> Vec<u32> {
@@ -113,6 +184,13 @@ pub fn dijkstra(graph: &EdgeGraph, sources: &[u32]) -> Vec<f64> {
     dist
 }
 
+/// Buffers of [`EdgeGraph::distance_below`]: all distances `+∞` between calls.
+pub struct Scratch {
+    dist: Vec<f64>,
+    touched: Vec<u32>,
+    heap: BinaryHeap<Entry>,
+}
+
 #[derive(PartialEq)]
 struct Entry(f64, u32);
 impl Eq for Entry {}
@@ -125,5 +203,42 @@ impl Ord for Entry {
     fn cmp(&self, o: &Self) -> Ordering {
         // Min-heap on distance.
         o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes::capsule;
+
+    /// The bounded A* gives Dijkstra's distance exactly when it is below the radius, and
+    /// `None` otherwise; the scratch is clean between calls (reused across all of them).
+    #[test]
+    fn distance_below_is_dijkstra_below_the_radius() {
+        let mesh = capsule(1.0, 1.5, 24, 6, 10);
+        let g = EdgeGraph::new(&mesh);
+        let mut s = g.scratch();
+        let n = mesh.n_verts() as u32;
+        let mut checked = [0, 0];
+        for source in (0..n).step_by(37) {
+            let exact = dijkstra(&g, &[source]);
+            for target in (0..n).step_by(53) {
+                let d = exact[target as usize];
+                for radius in [0.5 * d, d, 1.0001 * d + 1e-9, 3.0] {
+                    let got = g.distance_below(&mesh.positions, source, target, radius, &mut s);
+                    match got {
+                        Some(x) => {
+                            assert!(d < radius && (x - d).abs() < 1e-12, "{source}→{target}");
+                            checked[0] += 1;
+                        }
+                        None => {
+                            assert!(d >= radius, "{source}→{target}: {d} < {radius}");
+                            checked[1] += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked[0] > 100 && checked[1] > 100, "{checked:?}");
     }
 }

@@ -6,6 +6,6 @@ mod dijkstra;
 mod heat;
 mod steiner;
 
-pub use dijkstra::{dijkstra, EdgeGraph};
+pub use dijkstra::{dijkstra, EdgeGraph, Scratch};
 pub use heat::{HeatGeodesics, HeatOptions};
 pub use steiner::SteinerGraph;

@@ -209,6 +209,34 @@ pub fn clean(
     Ok((out, report))
 }
 
+/// The genus of a connected mesh, `(2 − χ − b − p) / 2` with `χ` its Euler characteristic,
+/// `b` its boundary loops and `p` its pinched vertices (faces in two fans; each lowers `χ` by
+/// one, as SCAPE's scans have one); `None` for several components, a non-manifold edge, or a
+/// count that gives no whole genus (a vertex pinched more than once).
+pub(crate) fn genus(mesh: &Mesh) -> Option<i64> {
+    let mut report = MeshReport::default();
+    topology(mesh, &mut report);
+    let mut parts = UnionFind::new(mesh.n_verts());
+    let mut used = vec![false; mesh.n_verts()];
+    for f in &mesh.faces {
+        parts.union(f[0], f[1]);
+        parts.union(f[1], f[2]);
+        used[f[0] as usize] = true;
+    }
+    let roots: BTreeSet<u32> = (0..mesh.n_verts() as u32)
+        .filter(|&v| used[v as usize])
+        .map(|v| parts.find(v))
+        .collect();
+    if roots.len() != 1 || report.non_manifold_edges > 0 {
+        return None;
+    }
+    let twice = 2
+        - report.euler_characteristic
+        - report.boundary_loops as i64
+        - report.non_manifold_vertices as i64;
+    (twice >= 0 && twice % 2 == 0).then_some(twice / 2)
+}
+
 /// Edge-based topology: boundary and non-manifold edges, boundary loops, non-manifold
 /// vertices, Euler characteristic.
 fn topology(mesh: &Mesh, report: &mut MeshReport) {
@@ -374,6 +402,57 @@ mod tests {
             (1, 0, 1)
         );
         assert_eq!(r.boundary_loops, 1);
+    }
+
+    /// Genus from χ, boundary loops and pinched vertices: a sphere, a disc and a sphere with
+    /// two far points glued (one pinch, as SCAPE's scans) have 0, a torus 1; a bow tie (two
+    /// discs at one vertex) and two pieces have none.
+    #[test]
+    fn genus_counts_boundaries_and_pinches() {
+        use crate::shapes::{icosphere, square_patch, torus};
+        let sphere = icosphere(2);
+        assert_eq!(genus(&sphere), Some(0));
+        assert_eq!(genus(&square_patch(6)), Some(0));
+        assert_eq!(genus(&torus(2.0, 0.7, 24, 12)), Some(1));
+        // Glue the vertex farthest from vertex 0 onto it; the last vertex takes its index.
+        let p = &sphere.positions;
+        let far = (0..p.len())
+            .max_by(|&a, &b| norm(sub(p[a], p[0])).total_cmp(&norm(sub(p[b], p[0]))))
+            .unwrap() as u32;
+        let last = p.len() as u32 - 1;
+        let renumber = |v: u32| match v {
+            v if v == far => 0,
+            v if v == last => far,
+            v => v,
+        };
+        let faces = sphere.faces.iter().map(|f| f.map(renumber)).collect();
+        let mut positions = p.clone();
+        positions.swap_remove(far as usize);
+        let pinched = Mesh::new(positions, faces);
+        assert_eq!(genus(&pinched), Some(0));
+        let bow_tie = Mesh::new(
+            vec![
+                [0.0; 3],
+                [1.0, 0.0, 0.0],
+                [1.0, 1.0, 0.0],
+                [-1.0, 0.0, 0.0],
+                [-1.0, -1.0, 0.0],
+            ],
+            vec![[0, 1, 2], [0, 3, 4]],
+        );
+        assert_eq!(genus(&bow_tie), None);
+        let two = Mesh::new(
+            vec![
+                [0.0; 3],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [5.0, 0.0, 0.0],
+                [6.0, 0.0, 0.0],
+                [5.0, 1.0, 0.0],
+            ],
+            vec![[0, 1, 2], [3, 4, 5]],
+        );
+        assert_eq!(genus(&two), None);
     }
 
     #[test]

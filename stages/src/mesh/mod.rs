@@ -12,8 +12,8 @@ mod text;
 mod types;
 mod write;
 
-pub(crate) use check::UnionFind;
 pub use check::{clean, CleanOptions, ComponentPolicy};
+pub(crate) use check::{genus, UnionFind};
 pub use error::{MeshError, MeshErrorKind};
 pub use obj::parse_obj;
 pub use off::parse_off;
