@@ -20,6 +20,10 @@ For each mesh a `symflow eval --format json` file scores on mirror pairs, its sy
 
 Geodesics are Dijkstra on the edges over √area.
 
+`symflow`'s characterize stage measures the same on symmetry 0 of a genus-0 mesh and scales
+its confidence by 1 − own_side (`stages/src/characterize/own_side.rs`, `own_side` in
+`symmetries.json`; its probes are evenly spaced, at least 0.1 √area from Fix by default).
+
 Usage (numpy and scipy, e.g. the peer venv of ../shared/bench):
     symflow run pipelines/symmetry.ron heldout/shrec07/meshes --out RUN --keep-going
     symflow eval RUN --format json > RUN/eval.json

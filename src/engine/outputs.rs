@@ -45,6 +45,7 @@ pub fn symmetries_json(mesh: &str, source: &str, report: &SymmetryReport) -> ser
                 "closure_error": s.closure_error,
                 "confidence": s.confidence,
                 "margin": s.margin,
+                "own_side": s.own_side,
                 "support": s.support,
                 "coverage": s.coverage,
                 "distortion": s.distortion,

@@ -783,7 +783,8 @@ fn scored_errors_lie_between_the_straight_line_and_edge_path_errors() {
 
 /// `symflow run` says when symmetry 0 is unsure: teddy 162's (the least isometric of the
 /// shared data's: its seeded mirror has distortion 0.041) gets a warning, wolf0's none, and
-/// both confidences are recorded, with symmetry 0's margin over its rival.
+/// both confidences are recorded, with symmetry 0's margin over its rival and the share of
+/// points it leaves on their own side.
 #[test]
 fn run_warns_on_a_low_confidence_symmetry_0_only() {
     let Some(data) = data_dir("low-confidence warning") else {
@@ -815,8 +816,10 @@ fn run_warns_on_a_low_confidence_symmetry_0_only() {
     eprintln!("confidence of symmetry 0: 162 {low:.3}, wolf0 {high:.3}");
     assert!(low < 0.5 && high >= 0.5, "162 {low}, wolf0 {high}");
     // Symmetry 0's confidence is its own (distortion and closure) times its margin's factor
-    // (`characterize.confidence_margin` 2); the margin is recorded on symmetry 0 alone. 162
-    // has two global mirrors, so its seeded one has a rival.
+    // (`characterize.confidence_margin` 2) and, both being mirrors of genus-0 meshes, times
+    // `1 − own_side`; margin and own side are recorded on symmetry 0 alone. 162 has two
+    // global mirrors, so its seeded one has a rival. Both mirrors are right (they pass), and
+    // a mirror leaves few points on their own side of its fixed curve.
     for item in ["162", "wolf0"] {
         let d = doc(item);
         let syms = d["symmetries"].as_array().unwrap();
@@ -825,12 +828,15 @@ fn run_warns_on_a_low_confidence_symmetry_0_only() {
         let factor = syms[0]["margin"]
             .as_f64()
             .map_or(1.0, |m| (m / 2.0).min(1.0));
+        let side = f(&syms[0], "own_side");
+        assert!((0.0..0.1).contains(&side), "{item}: own side {side}");
         let c = f(&syms[0], "confidence");
         assert!(
-            (c - own * factor).abs() < 1e-9,
-            "{item}: {c} against {own} × {factor}"
+            (c - own * factor * (1.0 - side)).abs() < 1e-9,
+            "{item}: {c} against {own} × {factor} × (1 − {side})"
         );
         assert!(syms[1..].iter().all(|s| s["margin"].is_null()), "{item}");
+        assert!(syms[1..].iter().all(|s| s["own_side"].is_null()), "{item}");
     }
     let m = doc("162")["symmetries"][0]["margin"].as_f64();
     assert!(m.is_some_and(|m| m > 0.0), "162: margin {m:?}");

@@ -9,9 +9,9 @@ use crate::stage::{LoadedMesh, ParamsError, StageCtx, StageError};
 
 stage!(
     /// The `characterize` stage.
-    CharacterizeStage(CharacterizeOptions) = "characterize" v 11,
+    CharacterizeStage(CharacterizeOptions) = "characterize" v 12,
     [mesh: Mesh, embedding: Embedding, symmetries: Symmetries] -> report: Report, check, compute,
-    "off-diagonality ⟨W,|C|⟩/Σ|C| per symmetry, 1-D symmetry space clusters, distortion, coverage"
+    "off-diagonality ⟨W,|C|⟩/Σ|C| per symmetry, 1-D symmetry space clusters, distortion, coverage, confidence"
 );
 
 fn check(opts: &mut CharacterizeOptions) -> Result<(), ParamsError> {
@@ -31,7 +31,9 @@ fn check(opts: &mut CharacterizeOptions) -> Result<(), ParamsError> {
         "must be ≥ 1 (a map is within any factor ≥ 1 of the least distortion it sets)",
     )?;
     share("repeat_agreement", opts.repeat_agreement)?;
-    non_negative("confidence_margin", opts.confidence_margin)
+    non_negative("confidence_margin", opts.confidence_margin)?;
+    non_negative("own_side_far", opts.own_side_far)?;
+    non_negative("own_side_merge", opts.own_side_merge)
 }
 
 /// The report numbers vertices as the source file does (loading may have dropped some).

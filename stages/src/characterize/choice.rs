@@ -189,6 +189,7 @@ pub(super) mod tests {
             cluster: 0,
             confidence: 1.0,
             margin: None,
+            own_side: None,
             pairs: Vec::new(),
             k: 0,
             fmap: Vec::new(),

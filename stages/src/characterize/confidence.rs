@@ -17,6 +17,11 @@
 //! the annotation may name either. With no rival, or a partial symmetry 0, `margin` is
 //! `None` and nothing is scaled.
 //!
+//! **Own side.** Symmetry 0's confidence is then multiplied by `1 − own_side` when it is a
+//! reflection of a genus-0 mesh: the fraction of probes it leaves on their own side of its
+//! fixed curve, which a mirror leaves none of and a map that flips a limb onto itself does
+//! (`own_side.rs`; its distortion does not show it).
+//!
 //! An exact symmetry has 1. Both terms are fractions of the diameter, so one scale serves
 //! both and every mesh size: [`SCALE`] is the 5 % of the diameter at which two maps are said
 //! to agree (`fmap::symmetries::NEAR`). Below [`LOW`] `symflow run` warns.

@@ -6,6 +6,7 @@ mod choice;
 mod cluster;
 mod confidence;
 mod offdiag;
+mod own_side;
 mod report;
 
 pub use choice::{deciding_branch, order_symmetries, ranked, tie_class, Ranked};
@@ -14,4 +15,5 @@ pub use confidence::{
     confidence, margin_factor, rival_margin, set_confidence, LOW as LOW_CONFIDENCE,
 };
 pub use offdiag::{offdiag_score, offdiag_weights};
+pub use own_side::{own_side, OwnSide};
 pub use report::{characterize, CharacterizeOptions, CharacterizedSymmetry, SymmetryReport};

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::own_side::scale_by_own_side;
 use super::{cluster_1d, offdiag_score, order_symmetries, set_confidence};
 use crate::bdm::Embedding;
 use crate::fmap::{
@@ -49,6 +50,20 @@ pub struct CharacterizeOptions {
     /// its rival is as good as it. 0: off. Sensitivity:
     /// `docs/sensitivity.md` § Confidence, the margin.
     pub confidence_margin: f64,
+    /// Symmetry 0's confidence, when it is a reflection of a genus-0 mesh, is multiplied by
+    /// `1 − own_side`, the fraction of this many probes that it leaves on their own side of
+    /// its fixed curve (`own_side.rs`: a limb flipped onto itself). 100: the probes of
+    /// `experiments/own_side.py`, whose measure this is. 0: off.
+    pub own_side_probes: usize,
+    /// A probe is at least this far (`√area`) from the fixed curve. 0.1: away from the band
+    /// along the plane where a correct map's fixed set is ragged; on the held-out shapes it
+    /// warns on more failures than 0.05 and on no more passes, 0.2 on more of both
+    /// (`docs/sensitivity.md` § Confidence, own side).
+    pub own_side_far: f64,
+    /// Pieces of fixed vertices within this (`√area`) of the largest are joined to it. 0.06:
+    /// closes the gaps a correct map leaves along its midline; sensitivity:
+    /// `docs/sensitivity.md` § Confidence, own side.
+    pub own_side_merge: f64,
 }
 
 impl Default for CharacterizeOptions {
@@ -61,6 +76,9 @@ impl Default for CharacterizeOptions {
             near_distortion: 3.0,
             repeat_agreement: SAME_MAP,
             confidence_margin: 2.0,
+            own_side_probes: 100,
+            own_side_far: 0.1,
+            own_side_merge: 0.06,
         }
     }
 }
@@ -110,6 +128,9 @@ pub struct CharacterizedSymmetry {
     /// being the next map the rule told apart from it by those two alone (`confidence.rs`);
     /// `None` on the others and when symmetry 0 had no rival.
     pub margin: Option<f64>,
+    /// Symmetry 0 only, a reflection of a genus-0 mesh: the fraction of probes it leaves on
+    /// their own side of its fixed curve (`own_side.rs`); `None` elsewhere.
+    pub own_side: Option<f64>,
     /// Cluster in the symmetry space.
     pub cluster: usize,
     /// Voted vertex pairs.
@@ -181,6 +202,7 @@ pub fn characterize(
                 offdiag_score: offdiag_score(&s.fmap, s.k),
                 confidence: 0.0,
                 margin: None,
+                own_side: None,
                 cluster: 0,
                 pairs: s.pairs.clone(),
                 k: s.k,
@@ -194,6 +216,7 @@ pub fn characterize(
     order_symmetries(&mut out, opts);
     drop_repeats(emb, &mut out, opts.repeat_agreement);
     set_confidence(&mut out, opts);
+    scale_by_own_side(mesh, &mut out, opts);
     let scores: Vec<f64> = out.iter().map(|s| s.offdiag_score).collect();
     let clusters = cluster_1d(&scores, opts.cluster_gap);
     for (i, s) in out.iter_mut().enumerate() {
