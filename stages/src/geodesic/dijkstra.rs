@@ -4,7 +4,7 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
-use crate::mesh::Mesh;
+use crate::mesh::{norm, sub, Mesh};
 
 /// The vertex adjacency with edge lengths, CSR.
 #[derive(Clone, Debug)]
@@ -60,8 +60,7 @@ impl EdgeGraph {
     /// `source`, visiting only vertices whose distance improves: the incremental step of
     /// farthest-point sampling.
     pub fn relax_from(&self, source: usize, dist: &mut [f64]) {
-        dist[source] = 0.0;
-        self.grow(vec![source as u32], dist, None);
+        self.lower_from(&[source as u32], dist);
     }
 
     /// Dijkstra from `seeds` (whose `dist` is already set), lowering `dist` and, when given,
@@ -120,10 +119,7 @@ impl EdgeGraph {
         s: &mut Scratch,
     ) -> Option<f64> {
         let t = positions[target as usize];
-        let line = |v: u32| {
-            let p = positions[v as usize];
-            ((p[0] - t[0]).powi(2) + (p[1] - t[1]).powi(2) + (p[2] - t[2]).powi(2)).sqrt()
-        };
+        let line = |v: u32| norm(sub(positions[v as usize], t));
         let mut found = None;
         s.dist[source as usize] = 0.0;
         s.touched.push(source);
