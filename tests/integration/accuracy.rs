@@ -817,9 +817,10 @@ fn run_warns_on_a_low_confidence_symmetry_0_only() {
     assert!(low < 0.5 && high >= 0.5, "162 {low}, wolf0 {high}");
     // Symmetry 0's confidence is its own (distortion and closure) times its margin's factor
     // (`characterize.confidence_margin` 2) and, both being mirrors of genus-0 meshes, times
-    // `1 − own_side`; margin and own side are recorded on symmetry 0 alone. 162 has two
-    // global mirrors, so its seeded one has a rival. Both mirrors are right (they pass), and
-    // a mirror leaves few points on their own side of its fixed curve.
+    // `1 − own_side`; the margin is recorded on symmetry 0 alone, the own side on every
+    // reflection (global, no order, reversing the orientation) and on nothing else. 162 has
+    // two global mirrors, so its seeded one has a rival. Both mirrors are right (they pass),
+    // and a mirror leaves few points on their own side of its fixed curve.
     for item in ["162", "wolf0"] {
         let d = doc(item);
         let syms = d["symmetries"].as_array().unwrap();
@@ -836,7 +837,11 @@ fn run_warns_on_a_low_confidence_symmetry_0_only() {
             "{item}: {c} against {own} × {factor} × (1 − {side})"
         );
         assert!(syms[1..].iter().all(|s| s["margin"].is_null()), "{item}");
-        assert!(syms[1..].iter().all(|s| s["own_side"].is_null()), "{item}");
+        for s in syms {
+            let reflection =
+                s["kind"] == "global" && s["order"].is_null() && f(s, "reversed") >= 0.5;
+            assert_eq!(!s["own_side"].is_null(), reflection, "{item}: {}", s["id"]);
+        }
     }
     let m = doc("162")["symmetries"][0]["margin"].as_f64();
     assert!(m.is_some_and(|m| m > 0.0), "162: margin {m:?}");

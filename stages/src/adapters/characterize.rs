@@ -9,7 +9,7 @@ use crate::stage::{LoadedMesh, ParamsError, StageCtx, StageError};
 
 stage!(
     /// The `characterize` stage.
-    CharacterizeStage(CharacterizeOptions) = "characterize" v 12,
+    CharacterizeStage(CharacterizeOptions) = "characterize" v 13,
     [mesh: Mesh, embedding: Embedding, symmetries: Symmetries] -> report: Report, check, compute,
     "off-diagonality ⟨W,|C|⟩/Σ|C| per symmetry, 1-D symmetry space clusters, distortion, coverage, confidence"
 );
@@ -33,7 +33,8 @@ fn check(opts: &mut CharacterizeOptions) -> Result<(), ParamsError> {
     share("repeat_agreement", opts.repeat_agreement)?;
     non_negative("confidence_margin", opts.confidence_margin)?;
     non_negative("own_side_far", opts.own_side_far)?;
-    non_negative("own_side_merge", opts.own_side_merge)
+    non_negative("own_side_merge", opts.own_side_merge)?;
+    share("max_own_side", opts.max_own_side)
 }
 
 /// The report numbers vertices as the source file does (loading may have dropped some).

@@ -43,7 +43,7 @@ fn bdm_refuses_every_bad_value_and_accepts_its_defaults() {
 
 #[test]
 fn characterize_refuses_every_bad_value_and_accepts_its_defaults() {
-    let bad: [Spoil<CharacterizeOptions>; 13] = [
+    let bad: [Spoil<CharacterizeOptions>; 15] = [
         ("cluster_gap", |o| o.cluster_gap = -1.0),
         ("distortion_probes", |o| o.distortion_probes = 1),
         ("fixed_radius", |o| o.fixed_radius = f64::INFINITY),
@@ -57,6 +57,8 @@ fn characterize_refuses_every_bad_value_and_accepts_its_defaults() {
         ("own_side_far", |o| o.own_side_far = -0.1),
         ("own_side_far", |o| o.own_side_far = f64::NAN),
         ("own_side_merge", |o| o.own_side_merge = f64::INFINITY),
+        ("max_own_side", |o| o.max_own_side = 1.5),
+        ("max_own_side", |o| o.max_own_side = f64::NAN),
     ];
     assert_each_spoil_is_refused::<CharacterizeStage>(&bad);
 }

@@ -17,10 +17,15 @@
 //! 5. **About as isometric.** A global map within `near_distortion` (3) × the least
 //!    distortion of those tied with it so far (at least `DISTORTION_FLOOR`, 0.01) comes
 //!    before those farther.
-//! 6. **Its own inverse.** Among those, the one closest to returning each point after `n`
+//! 6. **Across its fixed curve.** Among those, a reflection that leaves more than
+//!    `max_own_side` (½) of its probes on their own side of its fixed curve (`own_side`,
+//!    `own_side.rs`) comes after those that leave fewer: a mirror takes every point across
+//!    to the other half, while a map that flips the body's parts onto themselves keeps them
+//!    where they are, however isometric it is.
+//! 7. **Its own inverse.** Among those, the one closest to returning each point after `n`
 //!    steps (`closure_error`, `n` = 2 for a reflection: a mirror applied twice is the
 //!    identity): a map that is only nearly isometric is rarely also an involution.
-//! 7. **The most isometric.** Lowest distortion first.
+//! 8. **The most isometric.** Lowest distortion first.
 //!
 //! Partial symmetries follow, by decreasing support. Measured alternatives and each branch's
 //! effect on the shared data are in `docs/sensitivity.md` § Symmetry 0.
@@ -63,7 +68,7 @@ pub struct Ranked<'a> {
     pub least: f64,
 }
 
-/// What branches 1–4 look at: two symmetries of one tie class are ordered by branches 5–7
+/// What branches 1–4 look at: two symmetries of one tie class are ordered by branches 5–8
 /// (distortion and closure), so they are rivals for the same place.
 pub fn tie_class(s: &CharacterizedSymmetry, opts: &CharacterizeOptions) -> ([bool; 3], Option<u8>) {
     (
@@ -102,7 +107,9 @@ pub fn deciding_branch(
     // Beyond `near_distortion` × its class's least distortion: ordered after the near ones.
     let beyond =
         |r: Ranked<'_>| r.sym.distortion > opts.near_distortion * r.least.max(DISTORTION_FLOOR);
-    let steps: [(u8, Ordering); 7] = [
+    // More than `max_own_side` of its probes on their own side: no mirror of the whole.
+    let own_side = |s: &CharacterizedSymmetry| s.own_side.is_some_and(|o| o > opts.max_own_side);
+    let steps: [(u8, Ordering); 8] = [
         (1, kx[0].cmp(&ky[0])),
         (2, kx[1].cmp(&ky[1])),
         (3, kx[2].cmp(&ky[2])),
@@ -125,13 +132,21 @@ pub fn deciding_branch(
         (
             6,
             if global {
-                x.closure_error.total_cmp(&y.closure_error)
+                own_side(x).cmp(&own_side(y))
             } else {
                 Ordering::Equal
             },
         ),
         (
             7,
+            if global {
+                x.closure_error.total_cmp(&y.closure_error)
+            } else {
+                Ordering::Equal
+            },
+        ),
+        (
+            8,
             if global {
                 x.distortion.total_cmp(&y.distortion)
             } else {
@@ -283,16 +298,30 @@ pub(super) mod tests {
         let mut v = vec![far.clone(), mid.clone(), near.clone()];
         order_symmetries(&mut v, &CharacterizeOptions::default());
         assert_eq!(v[2], far, "0.08 is beyond 3 × 0.024: last");
-        // 6: the more involutive of two about as isometric maps, a seeded one before a voted.
+        // 6: a mirror before a more involutive, less distorted reflection that keeps more
+        // than half its probes on their own side; at exactly half, the involution decides.
+        let (mut across, mut stays) = (
+            sym(Global, 0.0, None, Vote, 0.02),
+            sym(Global, 0.0, None, Vote, 0.012),
+        );
+        (across.closure_error, stays.closure_error) = (0.01, 0.002);
+        (across.own_side, stays.own_side) = (Some(0.05), Some(0.6));
+        decides(6, &across, &stays);
+        stays.own_side = Some(0.5);
+        decides(7, &stays, &across);
+        // A map not measured (a turn, another genus) is not held back: as one that crosses.
+        stays.own_side = None;
+        decides(7, &stays, &across);
+        // 7: the more involutive of two about as isometric maps, a seeded one before a voted.
         let (mut inv, mut less) = (
             sym(Global, 0.0, None, Extrinsic, 0.04),
             sym(Global, 0.0, None, Vote, 0.024),
         );
         (inv.closure_error, less.closure_error) = (0.007, 0.016);
-        decides(6, &inv, &less);
-        // 7: the less distorted of two voted reflections.
+        decides(7, &inv, &less);
+        // 8: the less distorted of two voted reflections.
         decides(
-            7,
+            8,
             &sym(Global, 0.0, None, Vote, 0.01),
             &sym(Global, 0.0, None, Vote, 0.02),
         );
@@ -301,14 +330,14 @@ pub(super) mod tests {
         a.closure_error = 0.001;
         let mut b = sym(Global, 0.0, None, Vote, 0.004);
         b.closure_error = 0.002;
-        decides(6, &a, &b);
+        decides(7, &a, &b);
         // Partial maps: by support, their distortion and origin aside.
         let (mut p, mut q) = (
             sym(Partial, 0.0, None, Vote, 0.3),
             sym(Partial, 0.0, None, Vote, 0.01),
         );
         (p.support, q.support) = (20, 10);
-        decides(7, &p, &q);
+        decides(8, &p, &q);
         q.support = 20;
         let opts = CharacterizeOptions::default();
         let both = [p.clone(), q.clone()];

@@ -35,7 +35,7 @@
 //! teddy 177). The margin was first measured as the distortion margin to the next global map
 //! alone (1.00 on teddy 177, whose runner-up was a near copy of it, since dropped as a
 //! repeat: `report.rs`). The margin above also counts the closure error, as the rule's
-//! branch 6 does, and is measured on the held-out shapes (`docs/sensitivity.md` § Confidence,
+//! branch 7 does, and is measured on the held-out shapes (`docs/sensitivity.md` § Confidence,
 //! the margin).
 
 use super::choice::tie_class;

@@ -98,48 +98,73 @@ pub fn own_side(mesh: &Mesh, map: &[i32], probes: usize, far: f64, merge: f64) -
     })
 }
 
-/// Symmetry 0 (`syms[0]`), when it is a reflection (global, no order, reversing the
-/// orientation) of a genus-0 `mesh`: records its `own_side` and multiplies its confidence by
-/// `1 − own_side`, noted. Any other case is noted and left as it is; `own_side_probes` 0 is
-/// off.
-pub(crate) fn scale_by_own_side(
+/// Whether `s` is what the measure is for: a reflection (global, no order, reversing the
+/// orientation).
+fn is_reflection(s: &CharacterizedSymmetry) -> bool {
+    s.kind == SymmetryKind::Global && s.order.is_none() && s.reversed >= 0.5
+}
+
+/// Records `own_side` on every reflection of `syms` (global, no order, reversing the
+/// orientation) when `mesh` has genus 0, for the rule (`choice.rs`, branch 6) and symmetry
+/// 0's confidence ([`scale_by_own_side`]). Returns why nothing was measured when the genus
+/// is not 0 (`None` otherwise, or when `own_side_probes` is 0: off). A reflection the
+/// measure cannot read (no fixed vertex, or none far from it) is noted and left `None`.
+pub(crate) fn measure_own_side(
     mesh: &Mesh,
     syms: &mut [CharacterizedSymmetry],
     opts: &CharacterizeOptions,
-) {
-    let Some(s) = syms.first_mut() else { return };
-    let reflection = s.kind == SymmetryKind::Global && s.order.is_none() && s.reversed >= 0.5;
-    if opts.own_side_probes == 0 || !reflection {
-        return;
+) -> Option<String> {
+    if opts.own_side_probes == 0 || !syms.iter().any(is_reflection) {
+        return None;
     }
     let g = genus(mesh);
     if g != Some(0) {
         let g = g.map_or("not one whole number".to_string(), |g| g.to_string());
-        s.notes.push(format!(
+        return Some(format!(
             "own side not measured: the mesh's genus is {g}, not 0 (a mirror's fixed set need \
              not separate the halves)"
         ));
-        return;
     }
     let (probes, far, merge) = (opts.own_side_probes, opts.own_side_far, opts.own_side_merge);
-    let Some(m) = own_side(mesh, &s.map, probes, far, merge) else {
-        s.notes
-            .push("own side not measured: no fixed vertex, or none far from it".into());
+    for s in syms.iter_mut().filter(|s| is_reflection(s)) {
+        match own_side(mesh, &s.map, probes, far, merge) {
+            Some(m) => s.own_side = Some(m.own_side),
+            None => s
+                .notes
+                .push("own side not measured: no fixed vertex, or none far from it".into()),
+        }
+    }
+    None
+}
+
+/// Symmetry 0 (`syms[0]`), when [`measure_own_side`] measured it: multiplies its confidence
+/// by `1 − own_side`, noted. `unmeasured`, the genus note of [`measure_own_side`], is noted
+/// on a reflection symmetry 0; any other case is left as it is.
+pub(crate) fn scale_by_own_side(
+    syms: &mut [CharacterizedSymmetry],
+    opts: &CharacterizeOptions,
+    unmeasured: Option<&str>,
+) {
+    let Some(s) = syms.first_mut() else { return };
+    if !is_reflection(s) {
+        return;
+    }
+    if let Some(why) = unmeasured {
+        s.notes.push(why.to_string());
+    }
+    let Some(own) = s.own_side.filter(|&o| o > 0.0) else {
         return;
     };
-    s.own_side = Some(m.own_side);
-    if m.own_side > 0.0 {
-        s.notes.push(format!(
-            "confidence {:.2} × {:.2}: {} of {} probes stay on their own side of the fixed \
-             curve, as a part flipped onto itself does (own_side_far {far}, own_side_merge \
-             {merge})",
-            s.confidence,
-            1.0 - m.own_side,
-            (m.own_side * m.probes as f64).round(),
-            m.probes
-        ));
-        s.confidence *= 1.0 - m.own_side;
-    }
+    let (far, merge) = (opts.own_side_far, opts.own_side_merge);
+    s.notes.push(format!(
+        "confidence {:.2} × {:.2}: {:.0} % of the probes stay on their own side of the fixed \
+         curve, as a part flipped onto itself does (own_side_far {far}, own_side_merge \
+         {merge})",
+        s.confidence,
+        1.0 - own,
+        100.0 * own,
+    ));
+    s.confidence *= 1.0 - own;
 }
 
 /// Every vertex's distance to `Fix` (`(n_verts,)`) and the vertices in it: the largest
@@ -239,10 +264,11 @@ mod tests {
         assert_eq!(own_side(&mesh, &id, 100, 0.05, 0.06), None);
     }
 
-    /// Symmetry 0's confidence is scaled by `1 − own_side` only when it is a reflection of a
-    /// genus-0 mesh and the measure is on; a torus (genus 1) or a turn is noted or left.
+    /// Every reflection of a genus-0 mesh is measured; symmetry 0's confidence is scaled by
+    /// `1 − own_side` only when it is such a reflection and the measure is on; a torus
+    /// (genus 1) is noted on symmetry 0 and not measured, a turn is left.
     #[test]
-    fn only_a_reflection_of_a_genus_0_mesh_is_scaled() {
+    fn only_a_reflection_of_a_genus_0_mesh_is_measured_and_scaled() {
         use crate::characterize::choice::tests::sym;
         use crate::fmap::Origin::Vote;
         let mesh = shapes::capsule(1.0, 1.5, 32, 8, 12);
@@ -264,11 +290,18 @@ mod tests {
             s.map = map.to_vec();
             s
         };
-        let mut v = vec![mirror(&folded)];
-        scale_by_own_side(&mesh, &mut v, &opts);
+        let run = |v: &mut Vec<CharacterizedSymmetry>, m: &Mesh, o: &CharacterizeOptions| {
+            let why = measure_own_side(m, v, o);
+            scale_by_own_side(v, o, why.as_deref());
+        };
+        // Both reflections are measured; only symmetry 0's confidence moves.
+        let mut v = vec![mirror(&folded), mirror(&folded)];
+        run(&mut v, &mesh, &opts);
         let own = v[0].own_side.expect("measured");
         assert!(own > 0.1, "{own}");
+        assert_eq!(v[1].own_side, Some(own));
         assert!((v[0].confidence - 0.8 * (1.0 - own)).abs() < 1e-12);
+        assert_eq!(v[1].confidence, 0.8);
         assert!(v[0].notes[0].contains("own side of the fixed curve"));
         // Off, or a turn: nothing measured, nothing noted.
         let off = CharacterizeOptions {
@@ -276,11 +309,11 @@ mod tests {
             ..opts.clone()
         };
         let mut v = vec![mirror(&folded)];
-        scale_by_own_side(&mesh, &mut v, &off);
+        run(&mut v, &mesh, &off);
         assert_eq!((v[0].own_side, v[0].confidence), (None, 0.8));
         let mut turn = vec![mirror(&folded)];
         turn[0].order = Some(4);
-        scale_by_own_side(&mesh, &mut turn, &opts);
+        run(&mut turn, &mesh, &opts);
         assert_eq!((turn[0].own_side, turn[0].confidence), (None, 0.8));
         assert!(turn[0].notes.is_empty());
         // A torus has genus 1: noted, not measured.
@@ -288,7 +321,7 @@ mod tests {
         let mut t = vec![mirror(
             &(0..torus.n_verts() as i32).rev().collect::<Vec<_>>(),
         )];
-        scale_by_own_side(&torus, &mut t, &opts);
+        run(&mut t, &torus, &opts);
         assert_eq!((t[0].own_side, t[0].confidence), (None, 0.8));
         assert!(t[0].notes[0].contains("genus is 1"), "{:?}", t[0].notes);
     }

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::own_side::scale_by_own_side;
+use super::own_side::{measure_own_side, scale_by_own_side};
 use super::{cluster_1d, offdiag_score, order_symmetries, set_confidence};
 use crate::bdm::Embedding;
 use crate::fmap::{
@@ -29,7 +29,7 @@ pub struct CharacterizeOptions {
     /// fix less, whatever its distortion.
     pub max_fixed: f64,
     /// Global maps within this multiple of the least distortion of those tied with them
-    /// come first, then the most involutive of them (`choice.rs`, branches 5 and 6). 3: the
+    /// come first, then the most involutive of them (`choice.rs`, branches 5–7). 3: the
     /// mirror a person names is not always the most isometric reflection; a seated teddy's
     /// left ↔ right mirror is 1.5–2.6 × as distorted as its front ↔ back flip (SHREC'07
     /// teddies held out of the shared data: 163, 170, 178), and 3 holds them with a margin.
@@ -64,6 +64,13 @@ pub struct CharacterizeOptions {
     /// closes the gaps a correct map leaves along its midline; sensitivity:
     /// `docs/sensitivity.md` § Confidence, own side.
     pub own_side_merge: f64,
+    /// A reflection that leaves more than this fraction of its probes on their own side of
+    /// its fixed curve is no mirror of the whole shape: among the global maps about as
+    /// isometric (`choice.rs`, branch 6) it comes after those that leave fewer. 0.5: most
+    /// of the shape is then not taken across, while a mirror leaves none and a mirror with
+    /// one limb flipped onto itself leaves that limb's share (a leg of a human, 0.1–0.2).
+    /// 1: off. Sensitivity: `docs/sensitivity.md` § Symmetry 0, own side.
+    pub max_own_side: f64,
 }
 
 impl Default for CharacterizeOptions {
@@ -79,6 +86,7 @@ impl Default for CharacterizeOptions {
             own_side_probes: 100,
             own_side_far: 0.1,
             own_side_merge: 0.06,
+            max_own_side: 0.5,
         }
     }
 }
@@ -128,8 +136,8 @@ pub struct CharacterizedSymmetry {
     /// being the next map the rule told apart from it by those two alone (`confidence.rs`);
     /// `None` on the others and when symmetry 0 had no rival.
     pub margin: Option<f64>,
-    /// Symmetry 0 only, a reflection of a genus-0 mesh: the fraction of probes it leaves on
-    /// their own side of its fixed curve (`own_side.rs`); `None` elsewhere.
+    /// A reflection of a genus-0 mesh: the fraction of probes it leaves on their own side of
+    /// its fixed curve (`own_side.rs`); `None` on other maps and meshes.
     pub own_side: Option<f64>,
     /// Cluster in the symmetry space.
     pub cluster: usize,
@@ -212,11 +220,12 @@ pub fn characterize(
             }
         })
         .collect();
-    // Symmetry 0 and the order after it: `choice.rs`.
+    // Symmetry 0 and the order after it: `choice.rs`, which reads each reflection's own side.
+    let unmeasured = measure_own_side(mesh, &mut out, opts);
     order_symmetries(&mut out, opts);
     drop_repeats(emb, &mut out, opts.repeat_agreement);
     set_confidence(&mut out, opts);
-    scale_by_own_side(mesh, &mut out, opts);
+    scale_by_own_side(&mut out, opts, unmeasured.as_deref());
     let scores: Vec<f64> = out.iter().map(|s| s.offdiag_score).collect();
     let clusters = cluster_1d(&scores, opts.cluster_gap);
     for (i, s) in out.iter_mut().enumerate() {
