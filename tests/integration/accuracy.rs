@@ -408,8 +408,9 @@ fn face_sfm_dense_mirror_mean_error_under_0_001() {
 /// Teddy 162: the vote finds no reflection to trust, so mirror planes in space seed more
 /// maps (`fmap.unsure_seeds`), and symmetry 0 is the seeded one that follows the ground
 /// truth. It is not the least distorted reflection (a front ↔ back map is): the rule's
-/// involution branch (6) names it, within 3 × that distortion and much closer to its own
-/// inverse. Without the seeds symmetry 0 is the voted turn, which fails.
+/// involution branch (7) names it, within 3 × that distortion and much closer to its own
+/// inverse (the front ↔ back map is a true reflection of the shape, which takes every part
+/// across, so branch 6 does not tell them apart). Without the seeds symmetry 0 is the voted turn, which fails.
 #[test]
 fn shrec07_teddy_162_symmetry_0_is_the_seeded_mirror_named_by_its_involution() {
     use symflow::stages::characterize::{deciding_branch, ranked, CharacterizeOptions};
@@ -462,7 +463,7 @@ fn shrec07_teddy_162_symmetry_0_is_the_seeded_mirror_named_by_its_involution() {
     assert!(syms[least].distortion < s0.distortion);
     assert_eq!(
         deciding_branch(r[0], r[least], &opts),
-        Some((6, std::cmp::Ordering::Less))
+        Some((7, std::cmp::Ordering::Less))
     );
     // Without the fallback no map follows the ground truth first.
     let mut off = DetectOptions::default();

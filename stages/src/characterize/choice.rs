@@ -18,7 +18,7 @@
 //!    distortion of those tied with it so far (at least `DISTORTION_FLOOR`, 0.01) comes
 //!    before those farther.
 //! 6. **Across its fixed curve.** Among those, a reflection that leaves more than
-//!    `max_own_side` (½) of its probes on their own side of its fixed curve (`own_side`,
+//!    `max_own_side` (¾) of its probes on their own side of its fixed curve (`own_side`,
 //!    `own_side.rs`) comes after those that leave fewer: a mirror takes every point across
 //!    to the other half, while a map that flips the body's parts onto themselves keeps them
 //!    where they are, however isometric it is.
@@ -299,15 +299,15 @@ pub(super) mod tests {
         order_symmetries(&mut v, &CharacterizeOptions::default());
         assert_eq!(v[2], far, "0.08 is beyond 3 × 0.024: last");
         // 6: a mirror before a more involutive, less distorted reflection that keeps more
-        // than half its probes on their own side; at exactly half, the involution decides.
+        // than ¾ of its probes on their own side; at exactly ¾, the involution decides.
         let (mut across, mut stays) = (
             sym(Global, 0.0, None, Vote, 0.02),
             sym(Global, 0.0, None, Vote, 0.012),
         );
         (across.closure_error, stays.closure_error) = (0.01, 0.002);
-        (across.own_side, stays.own_side) = (Some(0.05), Some(0.6));
+        (across.own_side, stays.own_side) = (Some(0.05), Some(0.8));
         decides(6, &across, &stays);
-        stays.own_side = Some(0.5);
+        stays.own_side = Some(0.75);
         decides(7, &stays, &across);
         // A map not measured (a turn, another genus) is not held back: as one that crosses.
         stays.own_side = None;

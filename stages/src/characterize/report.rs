@@ -66,10 +66,12 @@ pub struct CharacterizeOptions {
     pub own_side_merge: f64,
     /// A reflection that leaves more than this fraction of its probes on their own side of
     /// its fixed curve is no mirror of the whole shape: among the global maps about as
-    /// isometric (`choice.rs`, branch 6) it comes after those that leave fewer. 0.5: most
-    /// of the shape is then not taken across, while a mirror leaves none and a mirror with
-    /// one limb flipped onto itself leaves that limb's share (a leg of a human, 0.1–0.2).
-    /// 1: off. Sensitivity: `docs/sensitivity.md` § Symmetry 0, own side.
+    /// isometric (`choice.rs`, branch 6) it comes after those that leave fewer. 0.75: three
+    /// quarters of the shape not taken across, where a mirror takes every part. No correct
+    /// reflection of the shared data leaves more than 0.34 (FAUST tr_reg_055), 3 of 367 on
+    /// the held-out shapes do. 0.5 and 0.25 mend the same held-out shape and make failing
+    /// ones worse (a hand 0.41 → 0.56); 1: off. Sensitivity: `docs/sensitivity.md` § Across
+    /// the fixed curve.
     pub max_own_side: f64,
 }
 
@@ -86,7 +88,7 @@ impl Default for CharacterizeOptions {
             own_side_probes: 100,
             own_side_far: 0.1,
             own_side_merge: 0.06,
-            max_own_side: 0.5,
+            max_own_side: 0.75,
         }
     }
 }
