@@ -39,13 +39,19 @@ use crate::fmap::{Origin, SymmetryKind};
 // symmetry group's bounds.
 use crate::fmap::rotations::DISTORTION_FLOOR;
 
+/// A reflection, as branch 3 reads it: a global map with no order that reverses the
+/// orientation on half the area or more.
+pub(crate) fn is_reflection(s: &CharacterizedSymmetry) -> bool {
+    s.kind == SymmetryKind::Global && s.order.is_none() && s.reversed >= 0.5
+}
+
 /// Branches 1–4 of the rule: what decides before the distortion is looked at.
 fn found_key(s: &CharacterizedSymmetry, opts: &CharacterizeOptions) -> [bool; 3] {
     let global = s.kind == SymmetryKind::Global;
     [
         !global,
         !(global && s.fixed <= opts.max_fixed),
-        !(global && s.order.is_none() && s.reversed >= 0.5),
+        !is_reflection(s),
     ]
 }
 

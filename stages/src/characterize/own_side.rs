@@ -26,8 +26,8 @@
 
 use rayon::prelude::*;
 
+use super::choice::is_reflection;
 use super::report::{CharacterizeOptions, CharacterizedSymmetry};
-use crate::fmap::SymmetryKind;
 use crate::geodesic::EdgeGraph;
 use crate::mesh::{genus, norm, sub, Mesh, UnionFind};
 
@@ -96,12 +96,6 @@ pub fn own_side(mesh: &Mesh, map: &[i32], probes: usize, far: f64, merge: f64) -
         own_side: stay as f64 / k as f64,
         probes: k,
     })
-}
-
-/// Whether `s` is what the measure is for: a reflection (global, no order, reversing the
-/// orientation).
-fn is_reflection(s: &CharacterizedSymmetry) -> bool {
-    s.kind == SymmetryKind::Global && s.order.is_none() && s.reversed >= 0.5
 }
 
 /// Records `own_side` on every reflection of `syms` (global, no order, reversing the
@@ -226,6 +220,7 @@ fn fixed_curve(graph: &EdgeGraph, fixed: &[bool], merge: f64) -> (Vec<f64>, usiz
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fmap::SymmetryKind;
     use crate::shapes;
 
     /// On a capsule along z, the mirror z → −z moves every point across its fixed circle: no
