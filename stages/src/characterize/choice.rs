@@ -75,7 +75,7 @@ pub struct Ranked<'a> {
 }
 
 /// What branches 1–4 look at: two symmetries of one tie class are ordered by branches 5–8
-/// (distortion and closure), so they are rivals for the same place.
+/// (distortion, own side, closure), so they are rivals for the same place.
 pub fn tie_class(s: &CharacterizedSymmetry, opts: &CharacterizeOptions) -> ([bool; 3], Option<u8>) {
     (
         found_key(s, opts),
