@@ -44,21 +44,60 @@ pub struct OwnSide {
     pub probes: usize,
 }
 
+/// What [`own_side`] reads of the mesh alone, built once for every map of it: the edge
+/// graph, `√area` and the median edge length (the "moved less" bound is two of them).
+pub(crate) struct OwnSideMesh<'a> {
+    mesh: &'a Mesh,
+    graph: EdgeGraph,
+    scale: f64,
+    /// Median edge length; `None` when the mesh has no edge.
+    median_edge: Option<f64>,
+}
+
+impl<'a> OwnSideMesh<'a> {
+    /// The graph and lengths of `mesh`.
+    pub(crate) fn new(mesh: &'a Mesh) -> Self {
+        let graph = EdgeGraph::new(mesh);
+        let mut lengths: Vec<f64> = (0..mesh.n_verts())
+            .flat_map(|v| graph.neighbours(v).iter().map(|&(_, l)| l))
+            .collect();
+        let median_edge = (!lengths.is_empty()).then(|| {
+            let mid = lengths.len() / 2;
+            *lengths.select_nth_unstable_by(mid, f64::total_cmp).1
+        });
+        Self {
+            mesh,
+            graph,
+            scale: mesh.area().sqrt(),
+            median_edge,
+        }
+    }
+}
+
 /// The own-side measure of the vertex map `map` (`(n_verts,)`, `T(v)` or −1) on `mesh`:
 /// `probes` vertices at least `far` from `Fix`, pieces within `merge` joined (both in
 /// `√area`). `None` when the map fixes no vertex or no mapped vertex is `far` from `Fix`.
+/// Several maps of one mesh: [`own_side_on`] with one [`OwnSideMesh`].
 pub fn own_side(mesh: &Mesh, map: &[i32], probes: usize, far: f64, merge: f64) -> Option<OwnSide> {
+    own_side_on(&OwnSideMesh::new(mesh), map, probes, far, merge)
+}
+
+/// [`own_side`] on a mesh whose graph and lengths are built (`ctx`).
+pub(crate) fn own_side_on(
+    ctx: &OwnSideMesh<'_>,
+    map: &[i32],
+    probes: usize,
+    far: f64,
+    merge: f64,
+) -> Option<OwnSide> {
+    let OwnSideMesh {
+        mesh,
+        ref graph,
+        scale,
+        median_edge,
+    } = *ctx;
     let n = mesh.n_verts();
-    let graph = EdgeGraph::new(mesh);
-    let scale = mesh.area().sqrt();
-    let mut lengths: Vec<f64> = (0..n)
-        .flat_map(|v| graph.neighbours(v).iter().map(|&(_, l)| l))
-        .collect();
-    if lengths.is_empty() || probes == 0 {
-        return None;
-    }
-    let mid = lengths.len() / 2;
-    let h = *lengths.select_nth_unstable_by(mid, f64::total_cmp).1;
+    let h = median_edge.filter(|_| probes > 0)?;
     let p = &mesh.positions;
     let fixed: Vec<bool> = (0..n)
         .map(|v| map[v] >= 0 && norm(sub(p[map[v] as usize], p[v])) < 2.0 * h)
@@ -67,7 +106,7 @@ pub fn own_side(mesh: &Mesh, map: &[i32], probes: usize, far: f64, merge: f64) -
     if n_fixed == 0 {
         return None;
     }
-    let (dist, n_main) = fixed_curve(&graph, &fixed, merge * scale);
+    let (dist, n_main) = fixed_curve(graph, &fixed, merge * scale);
     let pool: Vec<u32> = (0..n as u32)
         .filter(|&v| map[v as usize] >= 0 && dist[v as usize] >= far * scale)
         .filter(|&v| dist[v as usize].is_finite())
@@ -120,8 +159,9 @@ pub(crate) fn measure_own_side(
         ));
     }
     let (probes, far, merge) = (opts.own_side_probes, opts.own_side_far, opts.own_side_merge);
+    let ctx = OwnSideMesh::new(mesh);
     for s in syms.iter_mut().filter(|s| is_reflection(s)) {
-        match own_side(mesh, &s.map, probes, far, merge) {
+        match own_side_on(&ctx, &s.map, probes, far, merge) {
             Some(m) => s.own_side = Some(m.own_side),
             None => s
                 .notes
