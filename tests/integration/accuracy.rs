@@ -335,6 +335,39 @@ fn shrec07_ant_81_passes_because_its_torn_map_gives_way_to_a_start_that_does_not
     assert!(!notes_off.contains("tears"), "{notes_off}");
 }
 
+/// SHREC'07 octopus 126: its second global map tears (the vote's start) and the start at
+/// `k_init` 8 tears less, though not half as much (`TEAR_GAIN`), and is far less distorted.
+/// With `zoomout.tear_distortion` it is taken, and one more orbit landmark is sent within its
+/// orbit by some symmetry; without it (`tear_distortion: 0.0`) the torn map stays.
+#[test]
+fn shrec07_octopus_126_takes_a_start_that_tears_less_and_is_less_distorted() {
+    let Some(data) = data_dir("shrec07 octopus 126") else {
+        return;
+    };
+    let mesh = data.join("shrec07_watertight/meshes/126.off");
+    let run = |gain: &str| {
+        let out = run_with_zoomout(
+            &mesh,
+            &format!("octopus126-td-{gain}"),
+            &format!("tear_distortion: {gain}"),
+        );
+        let j = crate::support::eval_json(&out);
+        let by_any = j["items"][0]["orbits"]["by_any"].as_u64().unwrap();
+        (by_any, maps_and_notes(&out, "126").1)
+    };
+    let (on, notes_on) = run("0.9");
+    let (off, notes_off) = run("0.0");
+    eprintln!(
+        "octopus 126: {on} orbit landmarks by some symmetry with tear_distortion, {off} without"
+    );
+    assert!(notes_on.contains("under tear_distortion"), "{notes_on}");
+    assert!(!notes_off.contains("under tear_distortion"), "{notes_off}");
+    assert!(
+        on > off,
+        "{on} orbit landmarks with the rule, {off} without"
+    );
+}
+
 /// TOSCA 5k dog5: its maps tear a little (0.3 % of the edges) wherever they start, so the other
 /// starts are checked. Those whose samples' `C` lies within `zoomout.same_start` of the chosen
 /// one's are not refined, and refining them anyway (`same_start: 0.0`) gives the same maps: the
@@ -611,7 +644,7 @@ fn eval_finds_every_ground_truth_format_of_the_shared_data() {
 }
 
 /// SHREC'07 octopus (8-fold) and table (4-fold): the orbit landmarks some symmetry sends
-/// within their orbit (target 96 of 96; 94 reached, 95 without the orientation term), and every orientation-keeping global
+/// within their orbit (target 96 of 96; 95 reached since `zoomout.tear_distortion`), and every orientation-keeping global
 /// map reported as a rotation with its order.
 #[test]
 fn shrec07_rotation_orbits_and_rotations_reported_with_their_order() {
@@ -642,7 +675,7 @@ fn shrec07_rotation_orbits_and_rotations_reported_with_their_order() {
     }
     eprintln!("orbit landmarks sent within their orbit: {by_any} of {landmarks} by some symmetry, {by_0} by symmetry 0 (target 96 of 96)");
     assert_eq!(landmarks, 96);
-    assert!(by_any >= 94, "{by_any} of 96 by some symmetry (94 reached)");
+    assert!(by_any >= 95, "{by_any} of 96 by some symmetry (95 reached)");
     let mut rotations = 0;
     for m in meshes {
         let doc: serde_json::Value =

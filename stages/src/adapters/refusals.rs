@@ -95,7 +95,7 @@ fn eigs_refuses_every_bad_value_and_accepts_its_defaults() {
 
 #[test]
 fn fmap_refuses_every_bad_value_and_accepts_its_defaults() {
-    let bad: [Spoil<FmapOptions>; 13] = [
+    let bad: [Spoil<FmapOptions>; 14] = [
         ("zoomout.mu", |o| o.zoomout.mu = f64::NAN),
         ("zoomout.commute", |o| o.zoomout.commute = -1.0),
         ("zoomout.switch_margin", |o| {
@@ -113,6 +113,9 @@ fn fmap_refuses_every_bad_value_and_accepts_its_defaults() {
         ("promote_ratio", |o| o.promote_ratio = f64::NAN),
         ("extrinsic_seeds", |o| o.extrinsic_seeds = 4),
         ("unsure_seeds", |o| o.unsure_seeds = 4),
+        ("zoomout.tear_distortion", |o| {
+            o.zoomout.tear_distortion = 1.5
+        }),
     ];
     assert_each_spoil_is_refused::<FmapStage>(&bad);
 }

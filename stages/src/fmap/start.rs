@@ -325,10 +325,11 @@ struct Others<'a> {
 }
 
 /// `out` (the chosen start's dense map), or the map of another start that tears less than
-/// [`TEAR_GAIN`] of it, when `out` tears more than `zoomout.tear` of the edges (`tear.rs`).
+/// [`TEAR_GAIN`] of it, or tears less and is less distorted than `zoomout.tear_distortion` of
+/// it, when `out` tears more than `zoomout.tear` of the edges (`tear.rs`).
 /// Each other start whose samples' map differs, and whose `C` moved at least
 /// `zoomout.same_start` from the chosen one's, is refined in turn (a reflection's only by
-/// starts that reverse the orientation too); the least torn map is kept. What was done is
+/// starts that reverse the orientation too), and each taken in turn replaces the kept map. What was done is
 /// appended to `notes`.
 fn least_torn(
     ctx: &Refine<'_>,
@@ -350,6 +351,11 @@ fn least_torn(
         k_sel,
     } = others;
     let mut kept = torn;
+    let dist = |m: &DenseMap| {
+        let m: Vec<i32> = m.map.iter().map(|&t| t as i32).collect();
+        super::symmetries::whole_distortion(ctx.emb, &m)
+    };
+    let mut kept_d = dist(&out);
     let mut tried = Vec::new();
     for (i, r) in runs.into_iter().enumerate() {
         let Some(r) = r else { continue };
@@ -368,17 +374,25 @@ fn least_torn(
         let mut alt_notes = Vec::new();
         let alt = refine(ctx, r, k_sel.max(starts[i]), &mut alt_notes);
         let t = torn_fraction(ctx.mesh, &alt.map, TEAR_LENGTH);
+        let d = dist(&alt);
         tried.push(format!(
-            "k_init {} (C moved {moved:.3}) refined, tears {t:.4}",
+            "k_init {} (C moved {moved:.3}) refined, tears {t:.4}, distortion {d:.4} (kept {kept_d:.4})",
             starts[i]
         ));
-        if t < TEAR_GAIN * kept {
+        let by_tear = t < TEAR_GAIN * kept;
+        if by_tear || (t < kept && d < ctx.opts.tear_distortion * kept_d) {
             kept = t;
+            kept_d = d;
             out = alt;
-            notes.push(format!(
-                "k_init {} taken instead: its map tears {t:.4}",
-                starts[i]
-            ));
+            notes.push(if by_tear {
+                format!("k_init {} taken instead: its map tears {t:.4}", starts[i])
+            } else {
+                format!(
+                    "k_init {} taken instead: its map tears {t:.4} and its distortion {d:.4} is \
+                     under tear_distortion {} × the kept map's",
+                    starts[i], ctx.opts.tear_distortion
+                )
+            });
             notes.extend(alt_notes);
         }
     }

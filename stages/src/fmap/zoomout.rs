@@ -109,6 +109,16 @@ pub struct ZoomOutOptions {
     /// alternatives taken were at 0.27 and 0.43; 0.05 and 0.2 (×0.5, ×2) keep the same maps
     /// (`docs/sensitivity.md` § Tears).
     pub same_start: f64,
+    /// With `tear`, a refined alternative start that tears less than the kept map (but not
+    /// less than [`TEAR_GAIN`] of it) is also taken when its isometric distortion (biharmonic,
+    /// on 200 probe vertices: `symmetries::whole_distortion`) is below this multiple of the
+    /// kept map's: better on both counts symflow measures without ground truth (0: off). 0.9,
+    /// a 10 % margin, the value with the fewest held-out failures of those measured (0.8, 0.9,
+    /// 0.95, 0.975, 1: `docs/sensitivity.md` § Tears, the distortion too). Without a margin,
+    /// alternatives within 1 % of the kept map's distortion swapped maps of the same quality
+    /// both ways (a held-out SCAPE pose then failed on one pair); at 0.8 a bust that passes at
+    /// 0.9 fails again.
+    pub tear_distortion: f64,
 }
 
 impl Default for ZoomOutOptions {
@@ -130,6 +140,7 @@ impl Default for ZoomOutOptions {
             orient: 2.0,
             tear: 0.002,
             same_start: 0.1,
+            tear_distortion: 0.9,
         }
     }
 }
