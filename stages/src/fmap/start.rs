@@ -329,8 +329,8 @@ struct Others<'a> {
 /// it, when `out` tears more than `zoomout.tear` of the edges (`tear.rs`).
 /// Each other start whose samples' map differs, and whose `C` moved at least
 /// `zoomout.same_start` from the chosen one's, is refined in turn (a reflection's only by
-/// starts that reverse the orientation too), and each taken in turn replaces the kept map. What was done is
-/// appended to `notes`.
+/// starts that reverse the orientation too), and each taken in turn replaces the kept map.
+/// What was done is appended to `notes`.
 fn least_torn(
     ctx: &Refine<'_>,
     mut out: DenseMap,
@@ -355,7 +355,8 @@ fn least_torn(
         let m: Vec<i32> = m.map.iter().map(|&t| t as i32).collect();
         super::symmetries::whole_distortion(ctx.emb, &m)
     };
-    let mut kept_d = dist(&out);
+    // The kept map's distortion, measured when the first alternative is refined.
+    let mut kept_d: Option<f64> = None;
     let mut tried = Vec::new();
     for (i, r) in runs.into_iter().enumerate() {
         let Some(r) = r else { continue };
@@ -375,14 +376,15 @@ fn least_torn(
         let alt = refine(ctx, r, k_sel.max(starts[i]), &mut alt_notes);
         let t = torn_fraction(ctx.mesh, &alt.map, TEAR_LENGTH);
         let d = dist(&alt);
+        let kd = *kept_d.get_or_insert_with(|| dist(&out));
         tried.push(format!(
-            "k_init {} (C moved {moved:.3}) refined, tears {t:.4}, distortion {d:.4} (kept {kept_d:.4})",
+            "k_init {} (C moved {moved:.3}) refined, tears {t:.4}, distortion {d:.4} (kept {kd:.4})",
             starts[i]
         ));
         let by_tear = t < TEAR_GAIN * kept;
-        if by_tear || (t < kept && d < ctx.opts.tear_distortion * kept_d) {
+        if by_tear || (t < kept && d < ctx.opts.tear_distortion * kd) {
             kept = t;
-            kept_d = d;
+            kept_d = Some(d);
             out = alt;
             notes.push(if by_tear {
                 format!("k_init {} taken instead: its map tears {t:.4}", starts[i])
