@@ -251,7 +251,7 @@ fn shrec07_reflection_classes_meet_the_mean_target_with_no_failed_shape() {
 
 /// `symflow run default MESH` with `--set fmap.zoomout=(ZOOMOUT)`, uncached, into the fresh
 /// scratch folder `name`.
-fn run_with_zoomout(mesh: &Path, name: &str, zoomout: &str) -> crate::support::Scratch {
+pub(crate) fn run_with_zoomout(mesh: &Path, name: &str, zoomout: &str) -> crate::support::Scratch {
     run_with(mesh, name, &format!("fmap.zoomout=({zoomout})"))
 }
 
@@ -270,7 +270,7 @@ fn run_with(mesh: &Path, name: &str, set: &str) -> crate::support::Scratch {
 }
 
 /// The map files of `item`'s symmetries in a run folder, in order, and their notes joined.
-fn maps_and_notes(out: &Path, item: &str) -> (Vec<Vec<u8>>, String) {
+pub(crate) fn maps_and_notes(out: &Path, item: &str) -> (Vec<Vec<u8>>, String) {
     let dir = out.join(item);
     let doc: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("symmetries.json")).unwrap()).unwrap();
@@ -284,7 +284,7 @@ fn maps_and_notes(out: &Path, item: &str) -> (Vec<Vec<u8>>, String) {
 }
 
 /// Asserts that two runs' symmetries are the same maps, byte for byte.
-fn same_maps(what: &str, a: &[Vec<u8>], b: &[Vec<u8>]) {
+pub(crate) fn same_maps(what: &str, a: &[Vec<u8>], b: &[Vec<u8>]) {
     assert_eq!(a.len(), b.len(), "{what}: as many symmetries either way");
     for (i, (x, y)) in a.iter().zip(b).enumerate() {
         assert!(x == y, "{what}: symmetry {i}'s map changed");

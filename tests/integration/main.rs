@@ -9,6 +9,7 @@ mod engine;
 mod eval;
 mod export;
 mod faults;
+mod flips;
 mod hardening;
 mod loaders;
 mod memory;

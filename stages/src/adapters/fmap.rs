@@ -9,7 +9,7 @@ use crate::vote::Votes;
 
 stage!(
     /// The `fmap` stage.
-    FmapStage(FmapOptions) = "fmap" v 22,
+    FmapStage(FmapOptions) = "fmap" v 23,
     [mesh: Mesh, spectrum: Spectrum, embedding: Embedding, votes: Votes] -> symmetries: Symmetries,
     check, compute,
     "functional map per symmetry (least squares + ZoomOut for the global one, grown regions for partial ones)"
@@ -43,6 +43,8 @@ fn check(opts: &mut FmapOptions) -> Result<(), ParamsError> {
     above("partial.max_distortion", p.max_distortion, 0.0)?;
     share("promote_coverage", opts.promote_coverage)?;
     share("zoomout.tear_distortion", z.tear_distortion)?;
+    share("zoomout.flip_own_side", z.flip_own_side)?;
+    non_negative("zoomout.flip_distortion", z.flip_distortion)?;
     ensure("zoomout.samples", z.samples >= 1, "must be at least 1")?;
     let pairs = "must be at least 2 (distortion is measured on pairs)";
     ensure("partial.probe", p.probe >= 2, pairs)?;

@@ -95,7 +95,7 @@ fn eigs_refuses_every_bad_value_and_accepts_its_defaults() {
 
 #[test]
 fn fmap_refuses_every_bad_value_and_accepts_its_defaults() {
-    let bad: [Spoil<FmapOptions>; 14] = [
+    let bad: [Spoil<FmapOptions>; 16] = [
         ("zoomout.mu", |o| o.zoomout.mu = f64::NAN),
         ("zoomout.commute", |o| o.zoomout.commute = -1.0),
         ("zoomout.switch_margin", |o| {
@@ -115,6 +115,10 @@ fn fmap_refuses_every_bad_value_and_accepts_its_defaults() {
         ("unsure_seeds", |o| o.unsure_seeds = 4),
         ("zoomout.tear_distortion", |o| {
             o.zoomout.tear_distortion = 1.5
+        }),
+        ("zoomout.flip_own_side", |o| o.zoomout.flip_own_side = 1.5),
+        ("zoomout.flip_distortion", |o| {
+            o.zoomout.flip_distortion = -1.0
         }),
     ];
     assert_each_spoil_is_refused::<FmapStage>(&bad);

@@ -5,6 +5,7 @@ mod arms;
 mod dense;
 mod extrinsic;
 mod fit;
+mod flip;
 mod nn;
 mod orient;
 mod orientation;

@@ -243,8 +243,9 @@ pub fn select_start(seed: &Seed<'_>) -> Start {
     }
 }
 
-/// Refines the chosen start to the dense map, trying the other starts when it tears (the
-/// second half of [`dense_map`]).
+/// Refines the chosen start to the dense map, trying the other starts when it tears, then
+/// flipped starts when it leaves a limb on its own side (`flip.rs`; the second half of
+/// [`dense_map`]).
 pub fn refine_start(seed: &Seed<'_>, start: Start) -> DenseMap {
     let Seed {
         mesh,
@@ -288,7 +289,7 @@ pub fn refine_start(seed: &Seed<'_>, start: Start) -> DenseMap {
         opts,
     };
     let out = refine(&ctx, chosen, k_sel.max(starts[best]), &mut notes);
-    let mut out = if opts.tear > 0.0 {
+    let out = if opts.tear > 0.0 {
         let others = Others {
             runs,
             starts: &starts,
@@ -302,6 +303,8 @@ pub fn refine_start(seed: &Seed<'_>, start: Start) -> DenseMap {
     } else {
         out
     };
+    let k_c = (chosen_c.len() as f64).sqrt().round() as usize;
+    let mut out = super::flip::unflip(&ctx, out, &chosen_c, k_c, k_sel, &mut notes);
     out.notes = notes;
     out
 }

@@ -119,6 +119,22 @@ pub struct ZoomOutOptions {
     /// both ways (a held-out SCAPE pose then failed on one pair); at 0.8 a bust that passes at
     /// 0.9 fails again.
     pub tear_distortion: f64,
+    /// When a refined reflection of a genus-0 mesh leaves more than this fraction of its
+    /// probes on their own side of its fixed curve (a limb flipped onto itself,
+    /// `characterize/own_side.rs`), starts with one low mode's sign flipped are refined too
+    /// (`flip.rs`; 0: off). 0.4: above the 0.34 that correct reflections leave at most on the
+    /// shared data, below the 0.43–0.80 of the held-out maps it mends; at 0.2 (×0.5) two
+    /// correct held-out TOSCA maps are replaced by wrong ones, at 0.8 (×2) none is mended
+    /// (`docs/sensitivity.md` § Flipped limbs).
+    pub flip_own_side: f64,
+    /// With `flip_own_side`, a flipped start's map is taken only when its isometric distortion
+    /// (biharmonic, 200 probes) is at most this multiple of the kept map's. 3: the factor
+    /// within which symmetry 0's rule calls two maps about as isometric
+    /// (`characterize.near_distortion`), so a mended map is one the rule would still weigh
+    /// against the kept one. A limb flipped onto itself is torn where it meets the body, yet
+    /// its own side is isometric, so the kept map can be the less distorted; at 1.5 and 0.75
+    /// fewer held-out shapes are mended (`docs/sensitivity.md` § Flipped limbs).
+    pub flip_distortion: f64,
 }
 
 impl Default for ZoomOutOptions {
@@ -141,6 +157,8 @@ impl Default for ZoomOutOptions {
             tear: 0.002,
             same_start: 0.1,
             tear_distortion: 0.9,
+            flip_own_side: 0.4,
+            flip_distortion: 3.0,
         }
     }
 }
