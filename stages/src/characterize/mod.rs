@@ -16,4 +16,5 @@ pub use confidence::{
 };
 pub use offdiag::{offdiag_score, offdiag_weights};
 pub use own_side::{own_side, OwnSide};
+pub(crate) use own_side::{own_side_on, OwnSideMesh};
 pub use report::{characterize, CharacterizeOptions, CharacterizedSymmetry, SymmetryReport};

@@ -17,7 +17,7 @@ use super::orient::Orient;
 use super::orientation::{reversed_area_fraction, reversed_fraction};
 use super::symmetries::whole_distortion;
 use super::zoomout::{zoomout_on_samples, DenseMap, PairSense, REVERSES};
-use crate::characterize::own_side;
+use crate::characterize::{own_side_on, OwnSideMesh};
 use crate::mesh::genus;
 
 /// Size of the flipped starts: 8, the smallest default `k_init`, the start the selection
@@ -33,14 +33,14 @@ pub(super) const FLIP_GAIN: f64 = 0.5;
 
 /// The own-side measure's probes, distance from the fixed curve and merge of its pieces
 /// (`√area`): `characterize`'s defaults (`own_side_probes`, `own_side_far`, `own_side_merge`),
-/// so that the map the rule reads is the one `symmetries.json` reports.
+/// so that the share the rule reads is the one `symmetries.json` reports.
 const PROBES: usize = 100;
 const FAR: f64 = 0.1;
 const MERGE: f64 = 0.06;
 
 /// The own-side share of a dense map (`(n_verts,)`), when it can be read.
-fn own_of(ctx: &Refine<'_>, map: &[i32]) -> Option<f64> {
-    own_side(ctx.mesh, map, PROBES, FAR, MERGE).map(|o| o.own_side)
+fn own_of(mesh: &OwnSideMesh<'_>, map: &[i32]) -> Option<f64> {
+    own_side_on(mesh, map, PROBES, FAR, MERGE).map(|o| o.own_side)
 }
 
 fn signed(map: &[u32]) -> Vec<i32> {
@@ -84,7 +84,9 @@ pub(super) fn unflip(
     if reversed_area_fraction(ctx.mesh, normals, &m0) < 0.5 || genus(ctx.mesh) != Some(0) {
         return out;
     }
-    let Some(own0) = own_of(ctx, &m0).filter(|&o| o > opts.flip_own_side) else {
+    // The edge graph and lengths, once for the kept map and every alternative.
+    let own_mesh = OwnSideMesh::new(ctx.mesh);
+    let Some(own0) = own_of(&own_mesh, &m0).filter(|&o| o > opts.flip_own_side) else {
         return out;
     };
     let d0 = whole_distortion(ctx.emb, &m0);
@@ -121,7 +123,7 @@ pub(super) fn unflip(
         }
         let map = refine(ctx, cand, k_sel, &mut Vec::new());
         let m = signed(&map.map);
-        let Some(own) = own_of(ctx, &m) else {
+        let Some(own) = own_of(&own_mesh, &m) else {
             tried.push(format!("mode {mode}: own side not measured"));
             continue;
         };
