@@ -17,7 +17,7 @@ use super::orient::Orient;
 use super::orientation::{reversed_area_fraction, reversed_fraction};
 use super::symmetries::whole_distortion;
 use super::zoomout::{zoomout_on_samples, DenseMap, PairSense, REVERSES};
-use crate::characterize::{own_side_on, OwnSideMesh};
+use crate::characterize::{own_side_on, CharacterizeOptions, OwnSideMesh};
 use crate::mesh::genus;
 
 /// Size of the flipped starts: 8, the smallest default `k_init`, the start the selection
@@ -31,16 +31,19 @@ pub(super) const FLIP_SIZE: usize = 8;
 /// many behind replace two correct held-out maps (`docs/sensitivity.md` § Flipped limbs).
 pub(super) const FLIP_GAIN: f64 = 0.5;
 
-/// The own-side measure's probes, distance from the fixed curve and merge of its pieces
-/// (`√area`): `characterize`'s defaults (`own_side_probes`, `own_side_far`, `own_side_merge`),
-/// so that the share the rule reads is the one `symmetries.json` reports.
-const PROBES: usize = 100;
-const FAR: f64 = 0.1;
-const MERGE: f64 = 0.06;
-
-/// The own-side share of a dense map (`(n_verts,)`), when it can be read.
+/// The own-side share of a dense map (`(n_verts,)`), when it can be read, with `characterize`'s
+/// default probes, distance from the fixed curve and merge (`own_side_probes`, `own_side_far`,
+/// `own_side_merge`), so that the share the rule reads is the one `symmetries.json` reports.
 fn own_of(mesh: &OwnSideMesh<'_>, map: &[i32]) -> Option<f64> {
-    own_side_on(mesh, map, PROBES, FAR, MERGE).map(|o| o.own_side)
+    let c = CharacterizeOptions::default();
+    own_side_on(
+        mesh,
+        map,
+        c.own_side_probes,
+        c.own_side_far,
+        c.own_side_merge,
+    )
+    .map(|o| o.own_side)
 }
 
 fn signed(map: &[u32]) -> Vec<i32> {
@@ -94,6 +97,7 @@ pub(super) fn unflip(
     let mut tried = Vec::new();
     let mut maps = Vec::new();
     let mut alts = Vec::new();
+    let step = opts.step.max(1);
     for mode in 1..FLIP_SIZE {
         // `C` at size 8 with row `mode` negated: that mode's image changes sign.
         let c8: Vec<f64> = (0..FLIP_SIZE * FLIP_SIZE)
@@ -103,7 +107,6 @@ pub(super) fn unflip(
                 sign * c[col * k_c + row]
             })
             .collect();
-        let step = opts.step.max(1);
         let cand = zoomout_on_samples(
             ctx.spec,
             ctx.emb,
