@@ -18,7 +18,6 @@ use super::orientation::{reversed_area_fraction, reversed_fraction};
 use super::symmetries::whole_distortion;
 use super::zoomout::{zoomout_on_samples, DenseMap, PairSense, REVERSES};
 use crate::characterize::{own_side_on, CharacterizeOptions, OwnSideMesh};
-use crate::mesh::genus;
 
 /// Size of the flipped starts: 8, the smallest default `k_init`, the start the selection
 /// prefers (`ZoomOutOptions::switch_margin`); its modes 1–7 are the ones whose signs a
@@ -62,16 +61,17 @@ pub(super) fn pick(own0: f64, d0: f64, alts: &[(f64, f64)], max_distortion: f64)
         .map(|(i, _)| i)
 }
 
-/// `out`, or the map of a flipped start ([`FLIP_SIZE`]) when `out`, a reflection of a genus-0
-/// mesh refined from the chosen start's `c` (`(k_c, k_c)`, column-major), leaves more than
-/// `zoomout.flip_own_side` of its probes on their own side (0: off). The alternatives run on
-/// the samples up to `k_sel`. What was done is appended to `notes`.
+/// `out`, or the map of a flipped start ([`FLIP_SIZE`]) when `out`, a reflection of a mesh of
+/// `genus` 0 refined from the chosen start's `c` (`(k_c, k_c)`, column-major), leaves more
+/// than `zoomout.flip_own_side` of its probes on their own side (0: off). The alternatives run
+/// on the samples up to `k_sel`. What was done is appended to `notes`.
 pub(super) fn unflip(
     ctx: &Refine<'_>,
     out: DenseMap,
     c: &[f64],
     k_c: usize,
     k_sel: usize,
+    genus: Option<i64>,
     notes: &mut Vec<String>,
 ) -> DenseMap {
     let opts = ctx.opts;
@@ -84,7 +84,7 @@ pub(super) fn unflip(
     let m0 = signed(&out.map);
     // A reflection as `characterize` reads it (`choice.rs`, `is_reflection`), of a genus-0
     // mesh (the premise of the measure: a fixed curve that separates the halves).
-    if reversed_area_fraction(ctx.mesh, normals, &m0) < 0.5 || genus(ctx.mesh) != Some(0) {
+    if genus != Some(0) || reversed_area_fraction(ctx.mesh, normals, &m0) < 0.5 {
         return out;
     }
     // The edge graph and lengths, once for the kept map and every alternative.

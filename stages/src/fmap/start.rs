@@ -42,6 +42,7 @@ pub fn global_map(
         sense: PairSense::Swap,
         orient: ops.as_ref(),
         opts,
+        genus: crate::mesh::genus(mesh),
     })
 }
 
@@ -72,6 +73,9 @@ pub struct Seed<'a> {
     pub orient: Option<&'a OrientationOps>,
     /// ZoomOut's options.
     pub opts: &'a ZoomOutOptions,
+    /// The mesh's genus (`mesh::genus`, computed once per mesh; `None` when the mesh is not
+    /// one connected manifold part), for the flipped-limb rule (`flip.rs`).
+    pub genus: Option<i64>,
 }
 
 /// The vertex normals and the samples' triangles of the orientation tests (`orientation.rs`).
@@ -256,6 +260,7 @@ pub fn refine_start(seed: &Seed<'_>, start: Start) -> DenseMap {
         sense,
         orient,
         opts,
+        genus,
     } = *seed;
     let Start {
         samples,
@@ -273,6 +278,7 @@ pub fn refine_start(seed: &Seed<'_>, start: Start) -> DenseMap {
     let chosen = runs[best].take().expect("one candidate at least");
     let chosen_t_s = chosen.t_s.clone();
     let chosen_c = chosen.c.clone();
+    let k_c = chosen.k;
     let ctx = Refine {
         mesh,
         spec,
@@ -303,8 +309,7 @@ pub fn refine_start(seed: &Seed<'_>, start: Start) -> DenseMap {
     } else {
         out
     };
-    let k_c = (chosen_c.len() as f64).sqrt().round() as usize;
-    let mut out = super::flip::unflip(&ctx, out, &chosen_c, k_c, k_sel, &mut notes);
+    let mut out = super::flip::unflip(&ctx, out, &chosen_c, k_c, k_sel, genus, &mut notes);
     out.notes = notes;
     out
 }
@@ -319,7 +324,7 @@ struct Others<'a> {
     chosen: usize,
     /// The chosen run's samples' map.
     chosen_t_s: &'a [u32],
-    /// The chosen run's `C` (`(k_sel, k_sel)`, column-major).
+    /// The chosen run's `C` (`(k, k)` with `k = max(k_sel, its k_init)`, column-major).
     chosen_c: &'a [f64],
     /// The runs' reversed fractions of the sample triangles, when measured.
     reversed: Option<&'a [f64]>,

@@ -197,6 +197,8 @@ pub(super) struct Shape<'a> {
     pub mass: &'a [f64],
     /// The orientation operators at the ZoomOut's `k_final` (`None` when its term is off).
     pub orient: Option<&'a OrientationOps>,
+    /// The mesh's genus (`mesh::genus`), computed once for every seed's map.
+    pub genus: Option<i64>,
 }
 
 impl<'a> Shape<'a> {
@@ -211,6 +213,7 @@ impl<'a> Shape<'a> {
             sense,
             orient: self.orient,
             opts,
+            genus: self.genus,
         }
     }
 
@@ -243,6 +246,7 @@ pub fn symmetry_maps(
         emb,
         mass: &mass,
         orient: orient.as_ref(),
+        genus: crate::mesh::genus(mesh),
     };
     let graph = crate::geodesic::EdgeGraph::new(mesh);
     // Every vertex's nearest sample along the edges (the cells of `PartialRegion::Cover`).

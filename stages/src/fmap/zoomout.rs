@@ -208,8 +208,10 @@ pub struct DenseMap {
 
 /// One ZoomOut run on the samples, with what the selection compares.
 pub(super) struct Candidate {
-    /// `C` at `k_final`.
+    /// `C` at `k_final`: `(k, k)`, column-major.
     pub c: Vec<f64>,
+    /// The size of `c`.
+    pub k: usize,
     /// The samples' images (indices into the samples).
     pub t_s: Vec<u32>,
     /// Mean biharmonic distance / diameter from `T(x)` to the voted partner `x′`.
@@ -375,6 +377,7 @@ pub(super) fn zoomout_on_samples(
     let probe_img: Vec<u32> = probe.iter().map(|&v| image(v) as u32).collect();
     Candidate {
         c,
+        k,
         t_s,
         violation,
         distortion: distortion(emb, &probe, &probe_img),
