@@ -6,16 +6,7 @@ use crate::support::data_dir;
 
 /// The seeded mirror of `out`'s item (origin "extrinsic"): its own-side share and distortion.
 fn seeded_mirror(out: &std::path::Path, item: &str) -> (f64, f64) {
-    let doc: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join(item).join("symmetries.json")).unwrap())
-            .unwrap();
-    let s = doc["symmetries"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|s| s["origin"] == "extrinsic")
-        .expect("a mirror seeded by a plane in space")
-        .clone();
+    let s = seeded(out, item);
     (
         s["own_side"]
             .as_f64()
@@ -24,11 +15,32 @@ fn seeded_mirror(out: &std::path::Path, item: &str) -> (f64, f64) {
     )
 }
 
+/// The entry of `out`'s item's mirror seeded by a plane in space (origin "extrinsic").
+fn seeded(out: &std::path::Path, item: &str) -> serde_json::Value {
+    let doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join(item).join("symmetries.json")).unwrap())
+            .unwrap();
+    doc["symmetries"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["origin"] == "extrinsic")
+        .expect("a mirror seeded by a plane in space")
+        .clone()
+}
+
+/// The map file of `out`'s item's seeded mirror.
+fn seeded_map(out: &std::path::Path, item: &str) -> Vec<u8> {
+    let id = seeded(out, item)["id"].as_u64().unwrap();
+    std::fs::read(out.join(item).join(format!("symmetry-{id}.map"))).unwrap()
+}
+
 /// SHREC'07 teddy 177: the mirror seeded by a plane in space refines to a map that leaves about
 /// half its probes on their own side of its fixed curve. A start with one low mode's sign
 /// flipped gives a map that takes them across, at most `flip_distortion` × as distorted, and
 /// it is taken; with `flip_own_side: 0.0` (off) nothing is tried. Symmetry 0, the voted mirror
-/// (own side 0), is the same map either way.
+/// (own side 0), is the same map either way. When another start's map replaced the chosen
+/// one's (`least_torn`), the flipped starts are that start's.
 #[test]
 fn shrec07_teddy_177_seeded_mirror_that_leaves_half_its_probes_is_mended_by_a_flipped_start() {
     let Some(data) = data_dir("shrec07 teddy 177") else {
@@ -54,4 +66,32 @@ fn shrec07_teddy_177_seeded_mirror_that_leaves_half_its_probes_is_mended_by_a_fl
     assert!(own_on <= 0.5 * own_off, "{own_on} against {own_off}");
     assert!(d_on <= 3.0 * d_off, "distortion {d_on} against {d_off}");
     same_maps("teddy 177's symmetry 0", &maps_on[..1], &maps_off[..1]);
+
+    // The flipped starts negate the `C` of the start the kept map was refined from. Forced:
+    // with `k_init: [8, 20]` and no switch margin the selection chooses 20; its map tears, and
+    // 8's tears less and is less distorted (`tear_distortion: 1.0`), so `least_torn` keeps 8's,
+    // which leaves half its probes on their own side as in the default run. Flipped from 8's
+    // `C`, the seeded mirror is mended to the default run's map; from 20's (fmap v23) it was
+    // not reported at all.
+    let forced = run_with_zoomout(
+        &mesh,
+        "teddy177-flip-after-tear",
+        "k_init: [8, 20], switch_margin: 0.0, tear_distortion: 1.0",
+    );
+    let (_, notes_forced) = maps_and_notes(&forced, "177");
+    for said in [
+        "chose k_init 20",
+        "k_init 8 taken instead",
+        "flipped starts from k_init 8's C",
+    ] {
+        assert!(
+            notes_forced.contains(said),
+            "{said:?} not in {notes_forced}"
+        );
+    }
+    assert_eq!(
+        seeded_map(&forced, "177"),
+        seeded_map(&on, "177"),
+        "teddy 177's seeded mirror mended from the start least_torn kept"
+    );
 }

@@ -4,7 +4,8 @@
 //! the low modes, ±1 on each, and the flipped limb is a wrong sign on a mode that lives there.
 //!
 //! So when a refined reflection of a genus-0 mesh leaves more than `zoomout.flip_own_side` of
-//! its probes on their own side, the chosen start's `C` at size [`FLIP_SIZE`] is run again from
+//! its probes on their own side, the `C` at size [`FLIP_SIZE`] of the start it was refined from
+//! (the chosen one, or the one `start.rs`'s `least_torn` took instead) is run again from
 //! the samples with each of modes 1 … `FLIP_SIZE − 1` negated in turn. An alternative whose
 //! samples' map reverses the orientation is refined, and one is taken by [`pick`]: it must
 //! leave at most [`FLIP_GAIN`] of the kept map's share on their own side and be at most
@@ -61,21 +62,31 @@ pub(super) fn pick(own0: f64, d0: f64, alts: &[(f64, f64)], max_distortion: f64)
         .map(|(i, _)| i)
 }
 
+/// The start a dense map was refined from: the chosen one, or the one `start.rs`'s
+/// `least_torn` took instead.
+pub(super) struct Origin<'a> {
+    /// Its `C` on the samples, `(k, k)`, column-major.
+    pub c: &'a [f64],
+    /// The size of `c`.
+    pub k: usize,
+    /// Its `k_init` (for the notes).
+    pub k_init: usize,
+}
+
 /// `out`, or the map of a flipped start ([`FLIP_SIZE`]) when `out`, a reflection of a mesh of
-/// `genus` 0 refined from the chosen start's `c` (`(k_c, k_c)`, column-major), leaves more
-/// than `zoomout.flip_own_side` of its probes on their own side (0: off). The alternatives run
+/// `genus` 0 refined from `from`, leaves more than `zoomout.flip_own_side` of its probes on
+/// their own side (0: off). The flipped starts negate modes of `from.c`. The alternatives run
 /// on the samples up to `k_sel`. What was done is appended to `notes`.
 pub(super) fn unflip(
     ctx: &Refine<'_>,
     out: DenseMap,
-    c: &[f64],
-    k_c: usize,
+    from: Origin<'_>,
     k_sel: usize,
     genus: Option<i64>,
     notes: &mut Vec<String>,
 ) -> DenseMap {
     let opts = ctx.opts;
-    if opts.flip_own_side <= 0.0 || ctx.sense != PairSense::Swap || k_c < FLIP_SIZE {
+    if opts.flip_own_side <= 0.0 || ctx.sense != PairSense::Swap || from.k < FLIP_SIZE {
         return out;
     }
     let Some((normals, tri)) = ctx.triangles else {
@@ -104,7 +115,7 @@ pub(super) fn unflip(
             .map(|i| {
                 let (row, col) = (i % FLIP_SIZE, i / FLIP_SIZE);
                 let sign = if row == mode { -1.0 } else { 1.0 };
-                sign * c[col * k_c + row]
+                sign * from.c[col * from.k + row]
             })
             .collect();
         let cand = zoomout_on_samples(
@@ -137,8 +148,9 @@ pub(super) fn unflip(
     }
     notes.push(format!(
         "the map leaves {own0:.2} of its probes on their own side (above flip_own_side {}), \
-         distortion {d0:.4}; flipped starts: {}",
+         distortion {d0:.4}; flipped starts from k_init {}'s C: {}",
         opts.flip_own_side,
+        from.k_init,
         tried.join(", ")
     ));
     let Some(i) = pick(own0, d0, &alts, opts.flip_distortion) else {

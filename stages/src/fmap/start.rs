@@ -7,6 +7,7 @@
 use rayon::prelude::*;
 
 use super::dense::{refine, Refine};
+use super::flip::Origin;
 use super::orient::OrientationOps;
 use super::orientation::{reversed_fraction, sample_triangles, vertex_normals};
 use super::partial::probes;
@@ -295,7 +296,9 @@ pub fn refine_start(seed: &Seed<'_>, start: Start) -> DenseMap {
         opts,
     };
     let out = refine(&ctx, chosen, k_sel.max(starts[best]), &mut notes);
-    let out = if opts.tear > 0.0 {
+    // The map kept, and the `C` of the start it was refined from (the chosen one's unless
+    // `least_torn` took another start's map), which the flipped starts negate.
+    let (out, kept_start) = if opts.tear > 0.0 {
         let others = Others {
             runs,
             starts: &starts,
@@ -307,9 +310,21 @@ pub fn refine_start(seed: &Seed<'_>, start: Start) -> DenseMap {
         };
         least_torn(&ctx, out, others, &mut notes)
     } else {
-        out
+        (out, None)
     };
-    let mut out = super::flip::unflip(&ctx, out, &chosen_c, k_c, k_sel, genus, &mut notes);
+    let from = match &kept_start {
+        Some((c, k, k_init)) => Origin {
+            c,
+            k: *k,
+            k_init: *k_init,
+        },
+        None => Origin {
+            c: &chosen_c,
+            k: k_c,
+            k_init: starts[best],
+        },
+    };
+    let mut out = super::flip::unflip(&ctx, out, from, k_sel, genus, &mut notes);
     out.notes = notes;
     out
 }
@@ -338,16 +353,18 @@ struct Others<'a> {
 /// Each other start whose samples' map differs, and whose `C` moved at least
 /// `zoomout.same_start` from the chosen one's, is refined in turn (a reflection's only by
 /// starts that reverse the orientation too), and each taken in turn replaces the kept map.
+/// Returns the kept map and, when it is another start's, that start's `C`, its size and its
+/// `k_init`.
 /// What was done is appended to `notes`.
 fn least_torn(
     ctx: &Refine<'_>,
     mut out: DenseMap,
     others: Others<'_>,
     notes: &mut Vec<String>,
-) -> DenseMap {
+) -> (DenseMap, Option<(Vec<f64>, usize, usize)>) {
     let torn = torn_fraction(ctx.mesh, &out.map, TEAR_LENGTH);
     if torn <= ctx.opts.tear {
-        return out;
+        return (out, None);
     }
     let Others {
         runs,
@@ -365,6 +382,8 @@ fn least_torn(
     };
     // The kept map's distortion, measured when the first alternative is refined.
     let mut kept_d: Option<f64> = None;
+    // The start of the kept map, when it is not the chosen one.
+    let mut kept_start = None;
     let mut tried = Vec::new();
     for (i, r) in runs.into_iter().enumerate() {
         let Some(r) = r else { continue };
@@ -381,6 +400,7 @@ fn least_torn(
             continue;
         }
         let mut alt_notes = Vec::new();
+        let alt_start = (r.c.clone(), r.k, starts[i]);
         let alt = refine(ctx, r, k_sel.max(starts[i]), &mut alt_notes);
         let t = torn_fraction(ctx.mesh, &alt.map, TEAR_LENGTH);
         let d = dist(&alt);
@@ -394,6 +414,7 @@ fn least_torn(
             kept = t;
             kept_d = Some(d);
             out = alt;
+            kept_start = Some(alt_start);
             notes.push(if by_tear {
                 format!("k_init {} taken instead: its map tears {t:.4}", starts[i])
             } else {
@@ -416,7 +437,7 @@ fn least_torn(
         }
     ));
     tracing::info!(torn, kept, "a torn map: other ZoomOut starts refined");
-    out
+    (out, kept_start)
 }
 
 /// `‖a − b‖_F / √k` for two `(k, k)` matrices of the same size (any order), or infinity when
