@@ -64,9 +64,9 @@ pub(super) fn pick(own0: f64, d0: f64, alts: &[(f64, f64)], max_distortion: f64)
 
 /// The start a dense map was refined from: the chosen one, or the one `start.rs`'s
 /// `least_torn` took instead.
-pub(super) struct Origin<'a> {
+pub(super) struct Origin {
     /// Its `C` on the samples, `(k, k)`, column-major.
-    pub c: &'a [f64],
+    pub c: Vec<f64>,
     /// The size of `c`.
     pub k: usize,
     /// Its `k_init` (for the notes).
@@ -80,7 +80,7 @@ pub(super) struct Origin<'a> {
 pub(super) fn unflip(
     ctx: &Refine<'_>,
     out: DenseMap,
-    from: Origin<'_>,
+    from: Origin,
     k_sel: usize,
     genus: Option<i64>,
     notes: &mut Vec<String>,

@@ -44,6 +44,7 @@ pub fn global_map(
         orient: ops.as_ref(),
         opts,
         genus: crate::mesh::genus(mesh),
+        graph: &EdgeGraph::new(mesh),
     })
 }
 
@@ -77,6 +78,8 @@ pub struct Seed<'a> {
     /// The mesh's genus (`mesh::genus`, computed once per mesh; `None` when the mesh is not
     /// one connected manifold part), for the flipped-limb rule (`flip.rs`).
     pub genus: Option<i64>,
+    /// The mesh's edge graph (built once per mesh), for the dense refinement's descents.
+    pub graph: &'a EdgeGraph,
 }
 
 /// The vertex normals and the samples' triangles of the orientation tests (`orientation.rs`).
@@ -262,6 +265,7 @@ pub fn refine_start(seed: &Seed<'_>, start: Start) -> DenseMap {
         orient,
         opts,
         genus,
+        graph,
     } = *seed;
     let Start {
         samples,
@@ -289,7 +293,7 @@ pub fn refine_start(seed: &Seed<'_>, start: Start) -> DenseMap {
         triangles: triangles
             .as_ref()
             .map(|(n, t)| (n.as_slice(), t.as_slice())),
-        graph: &EdgeGraph::new(mesh),
+        graph,
         pairs,
         sense,
         ops,
@@ -312,18 +316,11 @@ pub fn refine_start(seed: &Seed<'_>, start: Start) -> DenseMap {
     } else {
         (out, None)
     };
-    let from = match &kept_start {
-        Some((c, k, k_init)) => Origin {
-            c,
-            k: *k,
-            k_init: *k_init,
-        },
-        None => Origin {
-            c: &chosen_c,
-            k: k_c,
-            k_init: starts[best],
-        },
-    };
+    let from = kept_start.unwrap_or(Origin {
+        c: chosen_c,
+        k: k_c,
+        k_init: starts[best],
+    });
     let mut out = super::flip::unflip(&ctx, out, from, k_sel, genus, &mut notes);
     out.notes = notes;
     out
@@ -353,15 +350,14 @@ struct Others<'a> {
 /// Each other start whose samples' map differs, and whose `C` moved at least
 /// `zoomout.same_start` from the chosen one's, is refined in turn (a reflection's only by
 /// starts that reverse the orientation too), and each taken in turn replaces the kept map.
-/// Returns the kept map and, when it is another start's, that start's `C`, its size and its
-/// `k_init`.
+/// Returns the kept map and, when it is another start's, that start.
 /// What was done is appended to `notes`.
 fn least_torn(
     ctx: &Refine<'_>,
     mut out: DenseMap,
     others: Others<'_>,
     notes: &mut Vec<String>,
-) -> (DenseMap, Option<(Vec<f64>, usize, usize)>) {
+) -> (DenseMap, Option<Origin>) {
     let torn = torn_fraction(ctx.mesh, &out.map, TEAR_LENGTH);
     if torn <= ctx.opts.tear {
         return (out, None);
@@ -400,7 +396,11 @@ fn least_torn(
             continue;
         }
         let mut alt_notes = Vec::new();
-        let alt_start = (r.c.clone(), r.k, starts[i]);
+        let alt_start = Origin {
+            c: r.c.clone(),
+            k: r.k,
+            k_init: starts[i],
+        };
         let alt = refine(ctx, r, k_sel.max(starts[i]), &mut alt_notes);
         let t = torn_fraction(ctx.mesh, &alt.map, TEAR_LENGTH);
         let d = dist(&alt);

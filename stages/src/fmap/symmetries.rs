@@ -199,6 +199,8 @@ pub(super) struct Shape<'a> {
     pub orient: Option<&'a OrientationOps>,
     /// The mesh's genus (`mesh::genus`), computed once for every seed's map.
     pub genus: Option<i64>,
+    /// The mesh's edge graph, built once for every seed's map.
+    pub graph: &'a crate::geodesic::EdgeGraph,
 }
 
 impl<'a> Shape<'a> {
@@ -214,6 +216,7 @@ impl<'a> Shape<'a> {
             orient: self.orient,
             opts,
             genus: self.genus,
+            graph: self.graph,
         }
     }
 
@@ -240,6 +243,7 @@ pub fn symmetry_maps(
     let mass = vertex_areas(mesh);
     let orient = (opts.zoomout.orient > 0.0)
         .then(|| orientation_ops(mesh, spec, opts.zoomout.k_final.max(opts.zoomout.select_at)));
+    let graph = crate::geodesic::EdgeGraph::new(mesh);
     let shape = Shape {
         mesh,
         spec,
@@ -247,8 +251,8 @@ pub fn symmetry_maps(
         mass: &mass,
         orient: orient.as_ref(),
         genus: crate::mesh::genus(mesh),
+        graph: &graph,
     };
-    let graph = crate::geodesic::EdgeGraph::new(mesh);
     // Every vertex's nearest sample along the edges (the cells of `PartialRegion::Cover`).
     let cell: Vec<u32> = graph
         .voronoi(&votes.samples)
