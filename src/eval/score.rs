@@ -21,7 +21,7 @@
 use faer::Par;
 use rayon::prelude::*;
 use serde::Serialize;
-use symflow_stages::geodesic::{dijkstra, EdgeGraph, HeatGeodesics, HeatOptions, SteinerGraph};
+use symflow_stages::geodesic::{HeatGeodesics, HeatOptions, SteinerGraph};
 use symflow_stages::mesh::Mesh;
 
 use super::tears::torn_pairs;
@@ -178,20 +178,19 @@ impl Scorer {
         targets.dedup();
         let heat = HeatGeodesics::new(mesh, &HeatOptions::default(), par)
             .map_err(|e| ScoreError::Heat(e.to_string()))?;
-        let mut fields = heat.distances(&targets);
-        let graph = EdgeGraph::new(mesh);
+        // Each field clamped as it is made, with the edge paths the heat method's far field
+        // computes anyway.
+        let mut fields =
+            heat.distances_then(&targets, Some(&|b, f, edges| bracket(mesh, b, f, edges)));
         let steiner = (opts.steiner_points > 0 && opts.exact_radius > 0.0)
             .then(|| SteinerGraph::new(mesh, opts.steiner_points));
         let radius = opts.exact_radius * mesh.area().sqrt();
-        fields
-            .par_iter_mut()
-            .zip(targets.par_iter())
-            .for_each(|(f, &b)| {
-                bracket(mesh, &graph, b, f);
-                if let Some(g) = &steiner {
-                    near_exact(mesh, g, b, radius, f);
-                }
-            });
+        if let Some(g) = &steiner {
+            fields
+                .par_iter_mut()
+                .zip(targets.par_iter())
+                .for_each(|(f, &b)| near_exact(mesh, g, b, radius, f));
+        }
         let torn = if opts.truth_tear > 0.0 && radius > 0.0 {
             // Neighbourhoods along the edges: membership needs no near-exact distance, and
             // the edge graph's discs cost a small part of the Steiner graph's.
@@ -307,11 +306,11 @@ impl Scorer {
 }
 
 /// Clamps the distance field `f` from vertex `b` (`(n_verts,)`, mesh units) into
-/// `[straight segment, edge path]` at every vertex: the true geodesic lies in between.
-fn bracket(mesh: &Mesh, graph: &EdgeGraph, b: u32, f: &mut [f64]) {
-    let along_edges = dijkstra(graph, &[b]);
+/// `[straight segment, edge path]` at every vertex, `along_edges` (`(n_verts,)`) being `b`'s
+/// Dijkstra distances: the true geodesic lies in between.
+fn bracket(mesh: &Mesh, b: u32, f: &mut [f64], along_edges: &[f64]) {
     let p = mesh.positions[b as usize];
-    for ((d, q), &e) in f.iter_mut().zip(&mesh.positions).zip(&along_edges) {
+    for ((d, q), &e) in f.iter_mut().zip(&mesh.positions).zip(along_edges) {
         *d = d.max(chord(p, *q)).min(e);
     }
 }
@@ -351,6 +350,7 @@ pub fn score_map(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use symflow_stages::geodesic::{dijkstra, EdgeGraph};
     use symflow_stages::shapes::{icosphere, square_patch};
 
     /// On the unit icosphere the clamped field lies between its bounds, and it is closer in
@@ -365,8 +365,8 @@ mod tests {
         for b in [0u32, 17, 300] {
             let raw = heat.distances(&[b]).remove(0);
             let mut f = raw.clone();
-            bracket(&mesh, &graph, b, &mut f);
             let along = dijkstra(&graph, &[b]);
+            bracket(&mesh, b, &mut f, &along);
             let q = mesh.positions[b as usize];
             for (v, p) in mesh.positions.iter().enumerate() {
                 let straight = chord(*p, q);

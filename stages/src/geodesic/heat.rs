@@ -79,6 +79,10 @@ pub struct HeatGeodesics {
 
 const BLOCK: usize = 8;
 
+/// What [`HeatGeodesics::distances_then`] does with each field: `(source, field,
+/// edge_paths)`, both `(n_verts,)` in mesh units.
+pub type Finish<'a> = dyn Fn(u32, &mut [f64], &[f64]) + Sync + 'a;
+
 impl HeatGeodesics {
     /// Factorizes `M + tL` and `L + εM` for `mesh` (ε = 1e-10 · tr L / tr M; the Poisson
     /// right-hand side is projected onto the range of `L`, so ε only fixes the constant).
@@ -152,33 +156,44 @@ impl HeatGeodesics {
     /// Geodesic distance from each of `sources` to every vertex: `sources.len()` fields of
     /// `(n_verts,)`, in mesh units.
     pub fn distances(&self, sources: &[u32]) -> Vec<Vec<f64>> {
+        self.distances_then(sources, None)
+    }
+
+    /// [`distances`](Self::distances), each field then passed to `finish(source, field,
+    /// edge_paths)` with the source's distances along the edges (`dijkstra`, `(n_verts,)`),
+    /// which the far field computes anyway: a caller that needs both pays for one Dijkstra
+    /// per source, not two. `finish` may change the field; what it leaves is returned.
+    pub fn distances_then(&self, sources: &[u32], finish: Option<&Finish<'_>>) -> Vec<Vec<f64>> {
         let mut out = Vec::with_capacity(sources.len());
         for chunk in sources.chunks(BLOCK) {
-            out.extend(self.block(chunk));
+            out.extend(self.block(chunk, finish));
         }
         out
     }
 
-    fn block(&self, sources: &[u32]) -> Vec<Vec<f64>> {
+    fn block(&self, sources: &[u32], finish: Option<&Finish<'_>>) -> Vec<Vec<f64>> {
         let (n, c) = (self.n, sources.len());
         let mut u = Mat::<f64>::zeros(n, c);
         for (j, &s) in sources.iter().enumerate() {
             u[(s as usize, j)] = 1.0;
         }
         self.heat.solve_in_place(u.as_mut());
-        let cols: Vec<Vec<f64>> = (0..c)
+        let edge_paths = |j: usize| dijkstra(&self.graph, &[sources[j]]);
+        let (cols, mut edges): (Vec<Vec<f64>>, Vec<Option<Vec<f64>>>) = (0..c)
             .into_par_iter()
             .map(|j| {
                 let uj: Vec<f64> = (0..n).map(|i| u[(i, j)]).collect();
                 let tau = self.far_field * uj.iter().fold(0.0_f64, |a, &b| a.max(b));
+                // The edge distances, when the far field or `finish` needs them.
+                let mut edge: Option<Vec<f64>> = finish.is_some().then(|| edge_paths(j));
                 // −(Dijkstra distance): its gradient points to the source, like ∇u.
                 let mut far: Option<Vec<f64>> = None;
                 let mut div = vec![0.0; n];
                 for f in &self.faces {
                     let vals = if f.verts.iter().all(|&v| uj[v as usize] < tau) {
                         far.get_or_insert_with(|| {
-                            dijkstra(&self.graph, &[sources[j]])
-                                .into_iter()
+                            edge.get_or_insert_with(|| edge_paths(j))
+                                .iter()
                                 .map(|d| -d)
                                 .collect()
                         })
@@ -210,9 +225,9 @@ impl HeatGeodesics {
                 div.iter_mut()
                     .zip(&self.mass)
                     .for_each(|(d, m)| *d = -*d + total * m / area);
-                div
+                (div, edge)
             })
-            .collect();
+            .unzip();
         let mut phi = Mat::<f64>::zeros(n, c);
         for (j, col) in cols.iter().enumerate() {
             for i in 0..n {
@@ -220,11 +235,18 @@ impl HeatGeodesics {
             }
         }
         self.poisson.solve_in_place(phi.as_mut());
-        (0..c)
-            .map(|j| {
+        edges
+            .par_iter_mut()
+            .enumerate()
+            .map(|(j, edge)| {
                 let s = sources[j] as usize;
                 let base = phi[(s, j)];
-                (0..n).map(|i| (phi[(i, j)] - base).max(0.0)).collect()
+                let mut d: Vec<f64> = (0..n).map(|i| (phi[(i, j)] - base).max(0.0)).collect();
+                if let Some(finish) = finish {
+                    let e = edge.take().expect("computed for finish");
+                    finish(sources[j], &mut d, &e);
+                }
+                d
             })
             .collect()
     }

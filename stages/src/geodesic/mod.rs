@@ -7,5 +7,5 @@ mod heat;
 mod steiner;
 
 pub use dijkstra::{dijkstra, EdgeGraph, Scratch};
-pub use heat::{HeatGeodesics, HeatOptions};
+pub use heat::{Finish, HeatGeodesics, HeatOptions};
 pub use steiner::SteinerGraph;
