@@ -17,7 +17,7 @@ use symflow::stages::mesh::{clean, read_mesh, CleanOptions, Mesh, ReadOptions};
 use symflow::stages::detect::{detect_symmetries, DetectOptions};
 use symflow::stages::fmap::{Origin, SymmetryKind};
 
-use crate::detection::detect;
+use crate::detection::{detect, detected};
 use crate::support::data_dir;
 
 /// Detects and scores every mesh of `folder` that has reflection pairs.
@@ -46,10 +46,10 @@ fn scores(data: &Path, folder: &str, filter: impl Fn(&Path) -> bool) -> Vec<(Str
             "{}: cleaning renumbered vertices",
             f.display()
         );
-        let d = detect(&mesh);
+        let d = detected(&f, &mesh);
         let s = score_map(
             &mesh,
-            &d.report.symmetries[0].map,
+            &d.symmetries[0].map,
             &gt.pairs,
             &ScoreOptions::default(),
             faer::Par::rayon(2),
@@ -464,8 +464,8 @@ fn shrec07_teddy_162_symmetry_0_is_the_seeded_mirror_named_by_its_involution() {
         .unwrap()
         .fraction_under(0.25)
     };
-    let d = detect(&mesh);
-    let syms = &d.report.symmetries;
+    let d = detected(&f, &mesh);
+    let syms = &d.symmetries;
     let s0 = &syms[0];
     let under = score(&s0.map);
     eprintln!(
@@ -774,7 +774,8 @@ fn scored_errors_lie_between_the_straight_line_and_edge_path_errors() {
         let path = data.join(f);
         let gt = ground_truth_beside(&path).unwrap().unwrap();
         let mesh = cleaned(&path, f);
-        let map = &detect(&mesh).report.symmetries[0].map;
+        let d = detected(&path, &mesh);
+        let map = &d.symmetries[0].map;
         // 200 pairs, evenly spaced, as the scorer picks them with `max_pairs: 200`.
         let opts = ScoreOptions {
             max_pairs: 200,

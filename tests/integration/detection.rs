@@ -2,9 +2,13 @@
 //! maps, the paper's necessary conditions on voted pairs, descriptor invariances, exact versus
 //! spectral biharmonic distance, heat-method geodesics, and the default pipeline's outputs.
 
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::{Arc, Mutex, OnceLock};
 
 use symflow::stages::bdm::{biharmonic_embedding, exact_biharmonic_distances, BdmOptions};
+use symflow::stages::characterize::SymmetryReport;
 use symflow::stages::descriptors::{hks, relative_l1, wks, HksOptions, WksOptions};
 use symflow::stages::detect::{detect_symmetries, DetectOptions, Detection};
 use symflow::stages::eigs::{eigs, EigsOptions, SolverKind, Spectrum};
@@ -19,6 +23,24 @@ use crate::support;
 /// The default pipeline's chain with default parameters, on 2 threads.
 pub fn detect(mesh: &Mesh) -> Detection {
     detect_symmetries(mesh, &DetectOptions::default(), faer::Par::rayon(2)).unwrap()
+}
+
+/// The symmetries [`detect`] finds on `mesh`, the shared mesh read from `path`, computed once
+/// per test process: several tests read the same shared shapes (the accuracy targets, the
+/// scorer check, the legs of TOSCA's four-legged animals, teddy 162), and detection is
+/// deterministic. A second test asking for a shape being detected waits for it. Kept for
+/// the process's life: about 3 MB per 5k mesh, 15 MB per high-res one.
+pub fn detected(path: &Path, mesh: &Mesh) -> Arc<SymmetryReport> {
+    type Memo = Mutex<BTreeMap<PathBuf, Arc<OnceLock<Arc<SymmetryReport>>>>>;
+    static MEMO: OnceLock<Memo> = OnceLock::new();
+    let slot = MEMO
+        .get_or_init(Memo::default)
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .entry(path.to_path_buf())
+        .or_default()
+        .clone();
+    slot.get_or_init(|| Arc::new(detect(mesh).report)).clone()
 }
 
 #[test]

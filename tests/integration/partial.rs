@@ -15,7 +15,7 @@ use symflow::stages::fmap::SymmetryKind;
 use symflow::stages::geodesic::{dijkstra, EdgeGraph};
 use symflow::stages::mesh::{clean, read_mesh, CleanOptions, ReadOptions};
 
-use crate::detection::detect;
+use crate::detection::detected;
 use crate::support::data_dir;
 
 const LEGS: [&str; 4] = ["front-left", "back-left", "back-right", "front-right"];
@@ -48,9 +48,8 @@ fn leg_symmetries(data: &Path, name: &str) -> Vec<(usize, Vec<(usize, usize)>)> 
     let from_tip: Vec<Vec<f64>> = tips.iter().map(|&t| dijkstra(&graph, &[t])).collect();
     let radius: Vec<f64> = (0..4).map(|a| from_tip[a][junctions[a] as usize]).collect();
     let on_leg = |v: i32, b: usize| v >= 0 && from_tip[b][v as usize] < radius[b];
-    let d = detect(&mesh);
-    d.report
-        .symmetries
+    let d = detected(&path, &mesh);
+    d.symmetries
         .iter()
         .filter(|s| s.kind == SymmetryKind::Partial && s.distortion < 0.05)
         .map(|s| {

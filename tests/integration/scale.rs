@@ -15,6 +15,23 @@ fn thirty_meshes() -> Vec<String> {
     v
 }
 
+/// A smaller spectrum for the tests of the schedule (shards, claims), where what matters is
+/// which process computes which key, not the symmetries: 60 eigenpairs, 40 for the embedding
+/// and the WKS. The thirty meshes then take 11 s instead of 38 s (release, one thread).
+const LIGHT: [&str; 6] = [
+    "--set",
+    "spec.k=60",
+    "--set",
+    "bdm.k=Some(40)",
+    "--set",
+    "wks.k=Some(40)",
+];
+
+/// `LIGHT`, then `more`.
+fn light<'a>(more: &[&'a str]) -> Vec<&'a str> {
+    LIGHT.iter().chain(more).copied().collect()
+}
+
 fn run_args(c: &mut Command, items: &[String], out: &Path, cache: &Path) {
     c.args(["--threads", "1", "run", "default"])
         .args(items)
@@ -35,12 +52,12 @@ fn spawn(items: &[String], out: &Path, cache: &Path, extra: &[&str]) -> Child {
 }
 
 /// The single-process reference run (one thread, like every shard: outputs are bit-identical
-/// for a given thread count).
-fn reference(dir: &Path, items: &[String]) -> PathBuf {
+/// for a given thread count), with `extra` arguments.
+fn reference(dir: &Path, items: &[String], extra: &[&str]) -> PathBuf {
     let out = dir.join("single");
     let mut c = symflow();
     run_args(&mut c, items, &out, &dir.join("cache-single"));
-    succeed(c.arg("-q"));
+    succeed(c.args(extra).arg("-q"));
     out
 }
 
@@ -156,12 +173,19 @@ fn wait_for_rows(child: &mut Child, path: &Path, rows: usize) {
 fn three_shards_compute_every_key_once_and_a_killed_shard_recomputes_only_its_missing_keys() {
     let dir = scratch("scale", "shards");
     let items = thirty_meshes();
-    let single = reference(&dir, &items);
+    let single = reference(&dir, &items, &LIGHT);
 
     // Three shards at once on one store.
     let (out, cache) = (dir.join("out"), dir.join("cache"));
     let kids: Vec<Child> = (0..3)
-        .map(|i| spawn(&items, &out, &cache, &["-q", "--shard", &format!("{i}/3")]))
+        .map(|i| {
+            spawn(
+                &items,
+                &out,
+                &cache,
+                &light(&["-q", "--shard", &format!("{i}/3")]),
+            )
+        })
         .collect();
     for k in kids {
         let o = finish(k, "a shard");
@@ -197,7 +221,14 @@ fn three_shards_compute_every_key_once_and_a_killed_shard_recomputes_only_its_mi
     // Again, cold, with shard 1 killed (SIGKILL) part-way; then only shard 1 is rerun.
     let (out, cache) = (dir.join("out-kill"), dir.join("cache-kill"));
     let mut kids: Vec<Child> = (0..3)
-        .map(|i| spawn(&items, &out, &cache, &["-q", "--shard", &format!("{i}/3")]))
+        .map(|i| {
+            spawn(
+                &items,
+                &out,
+                &cache,
+                &light(&["-q", "--shard", &format!("{i}/3")]),
+            )
+        })
         .collect();
     wait_for_rows(&mut kids[1], &out.join("trace.shard-1.tsv"), 12);
     kids[1].kill().unwrap();
@@ -214,7 +245,7 @@ fn three_shards_compute_every_key_once_and_a_killed_shard_recomputes_only_its_mi
         "a killed shard's items are missing: merge must refuse"
     );
     let before = stored_keys(&cache);
-    let rerun = spawn(&items, &out, &cache, &["-q", "--shard", "1/3"])
+    let rerun = spawn(&items, &out, &cache, &light(&["-q", "--shard", "1/3"]))
         .wait_with_output()
         .unwrap();
     assert!(
@@ -249,7 +280,7 @@ fn three_shards_compute_every_key_once_and_a_killed_shard_recomputes_only_its_mi
 fn four_claiming_processes_do_every_item_once_and_take_over_a_killed_ones_claims() {
     let dir = scratch("scale", "claims");
     let items = thirty_meshes();
-    let single = reference(&dir, &items);
+    let single = reference(&dir, &items, &LIGHT);
     let (out, cache) = (dir.join("out"), dir.join("cache"));
     // A lease of 5 s: renewed every 1.25 s, so that a live process starved of CPU by the
     // other tests (2 cores, debug builds) is not taken for dead.
@@ -258,7 +289,7 @@ fn four_claiming_processes_do_every_item_once_and_take_over_a_killed_ones_claims
             &items,
             &out,
             &cache,
-            &["--schedule", "claim", "--lease", "5s", "--worker", w],
+            &light(&["--schedule", "claim", "--lease", "5s", "--worker", w]),
         )
     };
     let mut kids: Vec<Child> = (0..4).map(|i| claim(&format!("w{i}"))).collect();
@@ -550,7 +581,7 @@ fn a_slurm_job_array_and_its_dependent_merge_match_one_process() {
     };
     let conf = cluster.join("slurm.conf");
     let items: Vec<String> = thirty_meshes().into_iter().step_by(3).collect();
-    let single = reference(&dir, &items);
+    let single = reference(&dir, &items, &[]);
     let out = dir.join("out");
     let sbatch = |args: &[&str]| -> String {
         let o = Command::new("sbatch")
