@@ -51,6 +51,20 @@ fn spawn(items: &[String], out: &Path, cache: &Path, extra: &[&str]) -> Child {
         .expect("spawn symflow")
 }
 
+/// Shards 0/3, 1/3 and 2/3 of `items`, started at once on one store (`LIGHT`, quiet).
+fn three_shards(items: &[String], out: &Path, cache: &Path) -> Vec<Child> {
+    (0..3)
+        .map(|i| {
+            spawn(
+                items,
+                out,
+                cache,
+                &light(&["-q", "--shard", &format!("{i}/3")]),
+            )
+        })
+        .collect()
+}
+
 /// The single-process reference run (one thread, like every shard: outputs are bit-identical
 /// for a given thread count), with `extra` arguments.
 fn reference(dir: &Path, items: &[String], extra: &[&str]) -> PathBuf {
@@ -177,16 +191,7 @@ fn three_shards_compute_every_key_once_and_a_killed_shard_recomputes_only_its_mi
 
     // Three shards at once on one store.
     let (out, cache) = (dir.join("out"), dir.join("cache"));
-    let kids: Vec<Child> = (0..3)
-        .map(|i| {
-            spawn(
-                &items,
-                &out,
-                &cache,
-                &light(&["-q", "--shard", &format!("{i}/3")]),
-            )
-        })
-        .collect();
+    let kids = three_shards(&items, &out, &cache);
     for k in kids {
         let o = finish(k, "a shard");
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -220,16 +225,7 @@ fn three_shards_compute_every_key_once_and_a_killed_shard_recomputes_only_its_mi
 
     // Again, cold, with shard 1 killed (SIGKILL) part-way; then only shard 1 is rerun.
     let (out, cache) = (dir.join("out-kill"), dir.join("cache-kill"));
-    let mut kids: Vec<Child> = (0..3)
-        .map(|i| {
-            spawn(
-                &items,
-                &out,
-                &cache,
-                &light(&["-q", "--shard", &format!("{i}/3")]),
-            )
-        })
-        .collect();
+    let mut kids = three_shards(&items, &out, &cache);
     wait_for_rows(&mut kids[1], &out.join("trace.shard-1.tsv"), 12);
     kids[1].kill().unwrap();
     let _ = kids[1].wait();
