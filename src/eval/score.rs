@@ -386,6 +386,38 @@ mod tests {
         assert!(clamped_err < raw_err, "{clamped_err} ≥ {raw_err}");
     }
 
+    /// The scorer's fields themselves lie in the bracket at every vertex, for every target,
+    /// where the raw heat method's do not: the clamp is applied as the fields are made
+    /// (`HeatGeodesics::distances_then`), not only by `bracket` when called.
+    #[test]
+    fn every_scorer_field_lies_between_the_straight_segment_and_the_edge_path() {
+        let mesh = icosphere(3);
+        let graph = EdgeGraph::new(&mesh);
+        let heat = HeatGeodesics::new(&mesh, &HeatOptions::default(), Par::Seq).unwrap();
+        let targets = [0u32, 17, 300, 511];
+        let pairs: Vec<(u32, u32)> = targets.iter().map(|&b| (b, b)).collect();
+        let opts = ScoreOptions {
+            steiner_points: 0,
+            ..ScoreOptions::default()
+        };
+        let scorer = Scorer::new(&mesh, &pairs, &[], &opts, Par::Seq).unwrap();
+        let mut raw_outside = 0;
+        for (&b, raw) in targets.iter().zip(heat.distances(&targets)) {
+            let along = dijkstra(&graph, &[b]);
+            let q = mesh.positions[b as usize];
+            for (v, p) in mesh.positions.iter().enumerate() {
+                let (lo, hi) = (chord(*p, q), along[v]);
+                let f = scorer.field(b)[v];
+                assert!(f >= lo - 1e-12 && f <= hi + 1e-12, "target {b}, vertex {v}");
+                raw_outside += usize::from(raw[v] < lo - 1e-12 || raw[v] > hi + 1e-12);
+            }
+        }
+        assert!(
+            raw_outside > 0,
+            "the raw fields were already bracketed: the test shows nothing"
+        );
+    }
+
     /// On a flat square the geodesic is the straight segment. A map shifting every vertex by
     /// two cells and one scores that shift exactly with the Steiner graph (0.4 % off at most per
     /// pair), and visibly off by the heat method alone: the test would fail without it.
