@@ -29,7 +29,7 @@ pub fn detect(mesh: &Mesh) -> Detection {
 /// per test process: several tests read the same shared shapes (the accuracy targets, the
 /// scorer check, the legs of TOSCA's four-legged animals, teddy 162), and detection is
 /// deterministic. A second test asking for a shape being detected waits for it. Kept for
-/// the process's life: about 3 MB per 5k mesh, 15 MB per high-res one.
+/// the process's life: the reports (each symmetry's map, pairs and `C`), not the spectra.
 pub fn detected(path: &Path, mesh: &Mesh) -> Arc<SymmetryReport> {
     type Memo = Mutex<BTreeMap<PathBuf, Arc<OnceLock<Arc<SymmetryReport>>>>>;
     static MEMO: OnceLock<Memo> = OnceLock::new();
