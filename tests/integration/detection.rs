@@ -29,18 +29,34 @@ pub fn detect(mesh: &Mesh) -> Detection {
 /// per test process: several tests read the same shared shapes (the accuracy targets, the
 /// scorer check, the legs of TOSCA's four-legged animals, teddy 162), and detection is
 /// deterministic. A second test asking for a shape being detected waits for it. Kept for
-/// the process's life: the reports (each symmetry's map, pairs and `C`), not the spectra.
+/// the process's life: the reports (each symmetry's map, pairs and `C`) and the meshes they
+/// were detected on, not the spectra.
+///
+/// # Panics
+/// When `mesh` is not the mesh an earlier call detected for `path` (read or cleaned with
+/// other options): its report would not be this mesh's.
 pub fn detected(path: &Path, mesh: &Mesh) -> Arc<SymmetryReport> {
-    type Memo = Mutex<BTreeMap<PathBuf, Arc<OnceLock<Arc<SymmetryReport>>>>>;
-    static MEMO: OnceLock<Memo> = OnceLock::new();
+    type Slot = Arc<OnceLock<(Mesh, Arc<SymmetryReport>)>>;
+    static MEMO: OnceLock<Mutex<BTreeMap<PathBuf, Slot>>> = OnceLock::new();
     let slot = MEMO
-        .get_or_init(Memo::default)
+        .get_or_init(Mutex::default)
         .lock()
         .unwrap_or_else(std::sync::PoisonError::into_inner)
         .entry(path.to_path_buf())
         .or_default()
         .clone();
-    slot.get_or_init(|| Arc::new(detect(mesh).report)).clone()
+    let (seen, report) = slot.get_or_init(|| (mesh.clone(), Arc::new(detect(mesh).report)));
+    assert!(
+        seen == mesh,
+        "{}: detected before on a mesh with other positions or faces ({} vertices and {} \
+         faces then, {} and {} now)",
+        path.display(),
+        seen.n_verts(),
+        seen.faces.len(),
+        mesh.n_verts(),
+        mesh.faces.len()
+    );
+    report.clone()
 }
 
 #[test]
