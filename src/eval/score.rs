@@ -11,15 +11,15 @@
 //! maps there.
 //!
 //! Within `exact_radius` of each target, where a map's errors mostly lie and where the heat
-//! method errs most, the field is replaced by the distance on a Steiner graph (points inside
-//! every edge, joined across each face), an upper bound that converges to the exact polyhedral
-//! geodesic. On TOSCA 5k the clamped heat figure was 0.5 % under it (0.0082 against 0.00825).
+//! method errs most, a distance is measured instead on a Steiner graph (points inside every
+//! edge, joined across each face), an upper bound that converges to the exact polyhedral
+//! geodesic; it is searched for each distance asked for, from the target to the map's image
+//! only. On TOSCA 5k the clamped heat figure was 0.5 % under it (0.0082 against 0.00825).
 //!
 //! The ground truth is checked where it is dense: pairs it tears from their neighbours
 //! (`tears.rs`) are counted, and a mean without them is kept beside the mean over all pairs.
 
 use faer::Par;
-use rayon::prelude::*;
 use serde::Serialize;
 use symflow_stages::geodesic::{HeatGeodesics, HeatOptions, SteinerGraph};
 use symflow_stages::mesh::Mesh;
@@ -143,6 +143,11 @@ pub struct Scorer {
     fields: Vec<Vec<f64>>,
     /// `pairs[k]` is torn in the ground truth (`tears.rs`).
     torn: Vec<bool>,
+    /// The Steiner graph of the near-exact distances within `radius` (mesh units) of a
+    /// target, searched per distance asked for (`distance`), with the mesh's positions.
+    steiner: Option<SteinerGraph>,
+    radius: f64,
+    positions: Vec<[f64; 3]>,
     scale: f64,
     opts: ScoreOptions,
 }
@@ -180,40 +185,36 @@ impl Scorer {
             .map_err(|e| ScoreError::Heat(e.to_string()))?;
         // Each field clamped as it is made, with the edge paths the heat method's far field
         // computes anyway.
-        let mut fields =
-            heat.distances_then(&targets, Some(&|b, f, edges| bracket(mesh, b, f, edges)));
+        let fields = heat.distances_then(&targets, Some(&|b, f, edges| bracket(mesh, b, f, edges)));
         let steiner = (opts.steiner_points > 0 && opts.exact_radius > 0.0)
             .then(|| SteinerGraph::new(mesh, opts.steiner_points));
         let radius = opts.exact_radius * mesh.area().sqrt();
-        if let Some(g) = &steiner {
-            fields
-                .par_iter_mut()
-                .zip(targets.par_iter())
-                .for_each(|(f, &b)| near_exact(mesh, g, b, radius, f));
-        }
-        let torn = if opts.truth_tear > 0.0 && radius > 0.0 {
-            // Neighbourhoods along the edges: membership needs no near-exact distance, and
-            // the edge graph's discs cost a small part of the Steiner graph's.
-            let field = |b: u32| &fields[targets.binary_search(&b).expect("a target")];
-            torn_pairs(
-                &SteinerGraph::new(mesh, 0),
-                &chosen,
-                radius,
-                opts.truth_tear * mesh.area().sqrt(),
-                |b, c| field(b)[c as usize],
-            )
-        } else {
-            vec![false; chosen.len()]
-        };
-        Ok(Self {
+        let mut scorer = Self {
             pairs: chosen,
             orbits: orbits.to_vec(),
             targets,
             fields,
-            torn,
+            torn: Vec::new(),
+            steiner,
+            radius,
+            positions: mesh.positions.clone(),
             scale: mesh.area().sqrt(),
             opts: opts.clone(),
-        })
+        };
+        scorer.torn = if opts.truth_tear > 0.0 && radius > 0.0 {
+            // Neighbourhoods along the edges: membership needs no near-exact distance, and
+            // the edge graph's discs cost a small part of the Steiner graph's.
+            torn_pairs(
+                &SteinerGraph::new(mesh, 0),
+                &scorer.pairs,
+                radius,
+                opts.truth_tear * mesh.area().sqrt(),
+                |b, c| scorer.distance(b, c),
+            )
+        } else {
+            vec![false; scorer.pairs.len()]
+        };
+        Ok(scorer)
     }
 
     fn field(&self, b: u32) -> &[f64] {
@@ -223,6 +224,26 @@ impl Scorer {
             .expect("every target has a field")]
     }
 
+    /// The distance from target `b` to vertex `v` (mesh units): within the radius of the
+    /// Steiner graph its distance, held above the straight segment (an upper bound within a
+    /// few per mille of the exact geodesic, where the heat method errs most: near its
+    /// source); beyond it, the clamped heat field. Searched for the one vertex asked for
+    /// (`SteinerGraph::distance_below`): a map's images lie within a few edges of their
+    /// targets, so the search covers a small part of the disc that a field over every
+    /// vertex would need, and the scores are the same.
+    fn distance(&self, b: u32, v: u32) -> f64 {
+        let far = self.field(b)[v as usize];
+        let Some(g) = &self.steiner else {
+            return far;
+        };
+        let line = chord(self.positions[b as usize], self.positions[v as usize]);
+        if line > self.radius {
+            return far;
+        }
+        g.distance_below(b, v, self.radius)
+            .map_or(far, |d| d.max(line))
+    }
+
     /// Normalized error of each scored pair under `map` (`(n_verts,)`, −1 = undefined; ∞ for
     /// an unmapped source), in the order of the pairs.
     pub fn errors(&self, map: &[i32]) -> Vec<f64> {
@@ -230,13 +251,8 @@ impl Scorer {
             .iter()
             .map(|&(a, b)| match map.get(a as usize).copied().unwrap_or(-1) {
                 t if t < 0 => f64::INFINITY,
-                t => {
-                    self.field(b)
-                        .get(t as usize)
-                        .copied()
-                        .unwrap_or(f64::INFINITY)
-                        / self.scale
-                }
+                t if t as usize >= self.positions.len() => f64::INFINITY,
+                t => self.distance(b, t as u32) / self.scale,
             })
             .collect()
     }
@@ -290,7 +306,7 @@ impl Scorer {
                 }
                 let (best, d) = orbit
                     .iter()
-                    .map(|&b| (b, self.field(b)[t as usize] / self.scale))
+                    .map(|&b| (b, self.distance(b, t as u32) / self.scale))
                     .min_by(|x, y| x.1.total_cmp(&y.1))
                     .expect("orbits are not empty");
                 out.push((best != a && d <= self.opts.orbit_tolerance).then_some(best));
@@ -318,18 +334,6 @@ fn bracket(mesh: &Mesh, b: u32, f: &mut [f64], along_edges: &[f64]) {
 /// The straight segment's length between two points (mesh units): no geodesic is shorter.
 fn chord(p: [f64; 3], q: [f64; 3]) -> f64 {
     (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>().sqrt()
-}
-
-/// Replaces the field `f` from vertex `b` within `radius` (mesh units) by the Steiner graph's
-/// distance, held above the straight segment: an upper bound within a few per mille of the
-/// exact geodesic, where the heat method errs most (near its source).
-fn near_exact(mesh: &Mesh, graph: &SteinerGraph, b: u32, radius: f64, f: &mut [f64]) {
-    let p = mesh.positions[b as usize];
-    for (v, d) in graph.distances_within(b, radius).into_iter().enumerate() {
-        if d.is_finite() {
-            f[v] = d.max(chord(p, mesh.positions[v]));
-        }
-    }
 }
 
 /// Scores one `map` (`(n_verts,)`, −1 = undefined) on `pairs`: [`Scorer::new`] then

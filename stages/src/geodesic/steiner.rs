@@ -203,6 +203,82 @@ impl SteinerGraph {
             out
         })
     }
+
+    /// The distance along the graph from vertex `source` to vertex `target` when it is at
+    /// most `radius` (mesh units), else `None`: [`SteinerGraph::distances_within`]'s value at
+    /// `target`, for one target. A* toward `target`: every segment is straight, so a path
+    /// through a node is at least as long as the distance to it plus the straight line on to
+    /// `target`, and the search covers little more than the ellipse of nodes that sum can
+    /// keep under the distance found, not the whole disc. Buffers as `distances_within`'s.
+    pub fn distance_below(&self, source: u32, target: u32, radius: f64) -> Option<f64> {
+        thread_local! {
+            static BUFFERS: RefCell<(Vec<f64>, Vec<bool>, Vec<usize>)> = RefCell::default();
+        }
+        let t = self.positions[target as usize];
+        let line = |p: [f64; 3]| {
+            ((p[0] - t[0]).powi(2) + (p[1] - t[1]).powi(2) + (p[2] - t[2]).powi(2)).sqrt()
+        };
+        // A node is kept when a path through it can be within the radius; the slack keeps
+        // the nodes whose sum rounding puts a hair above it (the distance found is still
+        // compared with the radius itself).
+        let bound = radius * (1.0 + 1e-12);
+        if line(self.positions[source as usize]) > bound {
+            return None;
+        }
+        BUFFERS.with(|cell| {
+            let (dist, done, touched) = &mut *cell.borrow_mut();
+            if dist.len() != self.n_nodes() {
+                *dist = vec![f64::INFINITY; self.n_nodes()];
+                *done = vec![false; self.n_nodes()];
+            }
+            let mut found = None;
+            let mut heap = BinaryHeap::new();
+            dist[source as usize] = 0.0;
+            touched.push(source as usize);
+            heap.push(Entry(line(self.positions[source as usize]), source));
+            while let Some(Entry(_, u)) = heap.pop() {
+                let u = u as usize;
+                if done[u] {
+                    continue;
+                }
+                done[u] = true;
+                let d = dist[u];
+                if u == target as usize {
+                    found = (d <= radius).then_some(d);
+                    break;
+                }
+                let p = self.positions[u];
+                for &f in self.faces_of(u) {
+                    self.each_on_face(f as usize, |w| {
+                        if done[w] {
+                            return;
+                        }
+                        let q = self.positions[w];
+                        let step =
+                            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2))
+                                .sqrt();
+                        let nd = d + step;
+                        if nd < dist[w] {
+                            let through = nd + line(q);
+                            if through <= bound {
+                                if dist[w].is_infinite() {
+                                    touched.push(w);
+                                }
+                                dist[w] = nd;
+                                heap.push(Entry(through, w as u32));
+                            }
+                        }
+                    });
+                }
+            }
+            for &u in touched.iter() {
+                dist[u] = f64::INFINITY;
+                done[u] = false;
+            }
+            touched.clear();
+            found
+        })
+    }
 }
 
 #[cfg(test)]
@@ -262,5 +338,35 @@ mod tests {
             }
         }
         assert!(inside > 5 && inside < mesh.n_verts() / 2, "{inside}");
+    }
+
+    /// The A* search gives `distances_within`'s value at its target, and `None` exactly where
+    /// that is beyond the radius, on a curved mesh with points on its edges; the buffers are
+    /// clean between calls (the same thread's, reused).
+    #[test]
+    fn distance_below_is_the_disc_search_at_its_target() {
+        let mesh = crate::shapes::capsule(1.0, 1.5, 24, 6, 10);
+        let g = SteinerGraph::new(&mesh, 3);
+        let n = mesh.n_verts() as u32;
+        let mut checked = [0, 0];
+        for radius in [0.3, 0.9, 2.5] {
+            for source in (0..n).step_by(41) {
+                let disc = g.distances_within(source, radius);
+                for target in (0..n).step_by(7) {
+                    match (
+                        disc[target as usize],
+                        g.distance_below(source, target, radius),
+                    ) {
+                        (d, Some(x)) if d.is_finite() => {
+                            assert!((x - d).abs() <= 1e-12 * d.max(1.0), "{source}→{target}");
+                            checked[0] += 1;
+                        }
+                        (d, None) if d.is_infinite() => checked[1] += 1,
+                        (d, x) => panic!("{source}→{target} within {radius}: disc {d}, A* {x:?}"),
+                    }
+                }
+            }
+        }
+        assert!(checked[0] > 200 && checked[1] > 200, "{checked:?}");
     }
 }
