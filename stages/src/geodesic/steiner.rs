@@ -11,6 +11,7 @@
 use std::cell::RefCell;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
+use std::thread::LocalKey;
 
 use crate::mesh::Mesh;
 
@@ -30,6 +31,18 @@ pub struct SteinerGraph {
     /// Faces on each edge (two inside a manifold, one on a boundary), CSR.
     edge_off: Vec<usize>,
     edge_faces: Vec<u32>,
+}
+
+/// A search's distances, settled flags (both `(n_nodes,)`) and the nodes it touched.
+type Buffers = (Vec<f64>, Vec<bool>, Vec<usize>);
+
+thread_local! {
+    /// The disc searches' buffers ([`SteinerGraph::distances_within`]).
+    static DISC: RefCell<Buffers> = RefCell::default();
+    /// The point searches' buffers ([`SteinerGraph::distance_below`]), apart from the disc
+    /// searches': scoring alternates the two on graphs of different sizes (`eval/tears.rs`),
+    /// and one set would be reallocated at every switch.
+    static TARGET: RefCell<Buffers> = RefCell::default();
 }
 
 #[derive(PartialEq)]
@@ -148,60 +161,22 @@ impl SteinerGraph {
     }
 
     /// Distances from vertex `source` along the graph to every vertex within `radius` (mesh
-    /// units), `f64::INFINITY` beyond it: `(n_verts,)`. The search covers only that disc; its
-    /// buffers are kept per thread and reset through the nodes it touched.
+    /// units), `f64::INFINITY` beyond it: `(n_verts,)`. The search covers only that disc.
     pub fn distances_within(&self, source: u32, radius: f64) -> Vec<f64> {
-        thread_local! {
-            static BUFFERS: RefCell<(Vec<f64>, Vec<bool>, Vec<usize>)> = RefCell::default();
-        }
-        BUFFERS.with(|cell| {
-            let (dist, done, touched) = &mut *cell.borrow_mut();
-            if dist.len() != self.n_nodes() {
-                *dist = vec![f64::INFINITY; self.n_nodes()];
-                *done = vec![false; self.n_nodes()];
-            }
-            let mut out = vec![f64::INFINITY; self.n_verts];
-            let mut heap = BinaryHeap::new();
-            dist[source as usize] = 0.0;
-            touched.push(source as usize);
-            heap.push(Entry(0.0, source));
-            while let Some(Entry(d, u)) = heap.pop() {
-                let u = u as usize;
-                if done[u] {
-                    continue;
-                }
-                done[u] = true;
+        let mut out = vec![f64::INFINITY; self.n_verts];
+        self.search(
+            source,
+            radius,
+            |_| 0.0,
+            |u, d| {
                 if u < self.n_verts {
                     out[u] = d;
                 }
-                let p = self.positions[u];
-                for &f in self.faces_of(u) {
-                    self.each_on_face(f as usize, |w| {
-                        if done[w] {
-                            return;
-                        }
-                        let q = self.positions[w];
-                        let step =
-                            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2))
-                                .sqrt();
-                        let nd = d + step;
-                        if nd < dist[w] && nd <= radius {
-                            if dist[w].is_infinite() {
-                                touched.push(w);
-                            }
-                            dist[w] = nd;
-                            heap.push(Entry(nd, w as u32));
-                        }
-                    });
-                }
-            }
-            for &u in touched.iter() {
-                dist[u] = f64::INFINITY;
-                done[u] = false;
-            }
-            touched.clear();
-            out
-        })
+                false
+            },
+            &DISC,
+        );
+        out
     }
 
     /// The distance along the graph from vertex `source` to vertex `target` when it is at
@@ -209,11 +184,8 @@ impl SteinerGraph {
     /// `target`, for one target. A* toward `target`: every segment is straight, so a path
     /// through a node is at least as long as the distance to it plus the straight line on to
     /// `target`, and the search covers little more than the ellipse of nodes that sum can
-    /// keep under the distance found, not the whole disc. Buffers as `distances_within`'s.
+    /// keep under the distance found, not the whole disc.
     pub fn distance_below(&self, source: u32, target: u32, radius: f64) -> Option<f64> {
-        thread_local! {
-            static BUFFERS: RefCell<(Vec<f64>, Vec<bool>, Vec<usize>)> = RefCell::default();
-        }
         let t = self.positions[target as usize];
         let line = |p: [f64; 3]| {
             ((p[0] - t[0]).powi(2) + (p[1] - t[1]).powi(2) + (p[2] - t[2]).powi(2)).sqrt()
@@ -225,13 +197,43 @@ impl SteinerGraph {
         if line(self.positions[source as usize]) > bound {
             return None;
         }
-        BUFFERS.with(|cell| {
+        let mut found = None;
+        self.search(
+            source,
+            bound,
+            line,
+            |u, d| {
+                let reached = u == target as usize;
+                if reached {
+                    found = (d <= radius).then_some(d);
+                }
+                reached
+            },
+            &TARGET,
+        );
+        found
+    }
+
+    /// Best-first search from vertex `source`: a node is queued by its distance plus
+    /// `line(its position)` (0 for Dijkstra; a lower bound of the rest of the way for A*) and
+    /// only while that sum is at most `bound`; `settle(node, distance)` is called as each node
+    /// is settled and ends the search by returning `true`. `buffers` are this thread's
+    /// (distances all `+∞` and nodes unsettled between searches: they are reset through the
+    /// nodes touched).
+    fn search(
+        &self,
+        source: u32,
+        bound: f64,
+        line: impl Fn([f64; 3]) -> f64,
+        mut settle: impl FnMut(usize, f64) -> bool,
+        buffers: &'static LocalKey<RefCell<Buffers>>,
+    ) {
+        buffers.with(|cell| {
             let (dist, done, touched) = &mut *cell.borrow_mut();
             if dist.len() != self.n_nodes() {
                 *dist = vec![f64::INFINITY; self.n_nodes()];
                 *done = vec![false; self.n_nodes()];
             }
-            let mut found = None;
             let mut heap = BinaryHeap::new();
             dist[source as usize] = 0.0;
             touched.push(source as usize);
@@ -243,8 +245,7 @@ impl SteinerGraph {
                 }
                 done[u] = true;
                 let d = dist[u];
-                if u == target as usize {
-                    found = (d <= radius).then_some(d);
+                if settle(u, d) {
                     break;
                 }
                 let p = self.positions[u];
@@ -276,8 +277,7 @@ impl SteinerGraph {
                 done[u] = false;
             }
             touched.clear();
-            found
-        })
+        });
     }
 }
 
