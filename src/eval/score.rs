@@ -144,10 +144,10 @@ pub struct Scorer {
     /// `pairs[k]` is torn in the ground truth (`tears.rs`).
     torn: Vec<bool>,
     /// The Steiner graph of the near-exact distances within `radius` (mesh units) of a
-    /// target, searched per distance asked for (`distance`), with the mesh's positions.
+    /// target, searched per distance asked for (`distance`).
     steiner: Option<SteinerGraph>,
     radius: f64,
-    positions: Vec<[f64; 3]>,
+    n_verts: usize,
     scale: f64,
     opts: ScoreOptions,
 }
@@ -197,7 +197,7 @@ impl Scorer {
             torn: Vec::new(),
             steiner,
             radius,
-            positions: mesh.positions.clone(),
+            n_verts: n,
             scale: mesh.area().sqrt(),
             opts: opts.clone(),
         };
@@ -236,12 +236,8 @@ impl Scorer {
         let Some(g) = &self.steiner else {
             return far;
         };
-        let line = chord(self.positions[b as usize], self.positions[v as usize]);
-        if line > self.radius {
-            return far;
-        }
         g.distance_below(b, v, self.radius)
-            .map_or(far, |d| d.max(line))
+            .map_or(far, |d| d.max(g.straight(b, v)))
     }
 
     /// Normalized error of each scored pair under `map` (`(n_verts,)`, −1 = undefined; ∞ for
@@ -251,7 +247,7 @@ impl Scorer {
             .iter()
             .map(|&(a, b)| match map.get(a as usize).copied().unwrap_or(-1) {
                 t if t < 0 => f64::INFINITY,
-                t if t as usize >= self.positions.len() => f64::INFINITY,
+                t if t as usize >= self.n_verts => f64::INFINITY,
                 t => self.distance(b, t as u32) / self.scale,
             })
             .collect()

@@ -214,6 +214,13 @@ impl SteinerGraph {
         found
     }
 
+    /// The straight segment's length between nodes `a` and `b` (mesh units): no distance of
+    /// the graph, nor any geodesic, is shorter.
+    pub fn straight(&self, a: u32, b: u32) -> f64 {
+        let (p, q) = (self.positions[a as usize], self.positions[b as usize]);
+        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+    }
+
     /// Best-first search from vertex `source`: a node is queued by its distance plus
     /// `line(its position)` (0 for Dijkstra; a lower bound of the rest of the way for A*) and
     /// only while that sum is at most `bound`; `settle(node, distance)` is called as each node
