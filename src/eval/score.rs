@@ -22,7 +22,7 @@
 use faer::Par;
 use serde::Serialize;
 use symflow_stages::geodesic::{HeatGeodesics, HeatOptions, SteinerGraph};
-use symflow_stages::mesh::Mesh;
+use symflow_stages::mesh::{distance, Mesh};
 
 use super::tears::torn_pairs;
 
@@ -323,13 +323,8 @@ impl Scorer {
 fn bracket(mesh: &Mesh, b: u32, f: &mut [f64], along_edges: &[f64]) {
     let p = mesh.positions[b as usize];
     for ((d, q), &e) in f.iter_mut().zip(&mesh.positions).zip(along_edges) {
-        *d = d.max(chord(p, *q)).min(e);
+        *d = d.max(distance(p, *q)).min(e);
     }
-}
-
-/// The straight segment's length between two points (mesh units): no geodesic is shorter.
-fn chord(p: [f64; 3], q: [f64; 3]) -> f64 {
-    (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>().sqrt()
 }
 
 /// Scores one `map` (`(n_verts,)`, −1 = undefined) on `pairs`: [`Scorer::new`] then
@@ -369,7 +364,7 @@ mod tests {
             bracket(&mesh, b, &mut f, &along);
             let q = mesh.positions[b as usize];
             for (v, p) in mesh.positions.iter().enumerate() {
-                let straight = chord(*p, q);
+                let straight = distance(*p, q);
                 assert!(
                     f[v] >= straight - 1e-12 && f[v] <= along[v] + 1e-12,
                     "vertex {v}"
@@ -406,7 +401,7 @@ mod tests {
             let along = dijkstra(&graph, &[b]);
             let q = mesh.positions[b as usize];
             for (v, p) in mesh.positions.iter().enumerate() {
-                let (lo, hi) = (chord(*p, q), along[v]);
+                let (lo, hi) = (distance(*p, q), along[v]);
                 let f = scorer.field(b)[v];
                 assert!(f >= lo - 1e-12 && f <= hi + 1e-12, "target {b}, vertex {v}");
                 raw_outside += usize::from(raw[v] < lo - 1e-12 || raw[v] > hi + 1e-12);

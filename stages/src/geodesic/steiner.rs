@@ -13,7 +13,7 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::thread::LocalKey;
 
-use crate::mesh::Mesh;
+use crate::mesh::{distance, Mesh};
 
 /// The Steiner graph of a mesh, its neighbours computed on demand from the faces.
 #[derive(Clone, Debug)]
@@ -187,9 +187,7 @@ impl SteinerGraph {
     /// keep under the distance found, not the whole disc.
     pub fn distance_below(&self, source: u32, target: u32, radius: f64) -> Option<f64> {
         let t = self.positions[target as usize];
-        let line = |p: [f64; 3]| {
-            ((p[0] - t[0]).powi(2) + (p[1] - t[1]).powi(2) + (p[2] - t[2]).powi(2)).sqrt()
-        };
+        let line = |p: [f64; 3]| distance(p, t);
         // A node is kept when a path through it can be within the radius; the slack keeps
         // the nodes whose sum rounding puts a hair above it (the distance found is still
         // compared with the radius itself).
@@ -217,8 +215,7 @@ impl SteinerGraph {
     /// The straight segment's length between nodes `a` and `b` (mesh units): no distance of
     /// the graph, nor any geodesic, is shorter.
     pub fn straight(&self, a: u32, b: u32) -> f64 {
-        let (p, q) = (self.positions[a as usize], self.positions[b as usize]);
-        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+        distance(self.positions[a as usize], self.positions[b as usize])
     }
 
     /// Best-first search from vertex `source`: a node is queued by its distance plus
@@ -262,10 +259,7 @@ impl SteinerGraph {
                             return;
                         }
                         let q = self.positions[w];
-                        let step =
-                            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2))
-                                .sqrt();
-                        let nd = d + step;
+                        let nd = d + distance(p, q);
                         if nd < dist[w] {
                             let through = nd + line(q);
                             if through <= bound {

@@ -21,5 +21,5 @@ pub use peek::peek_counts;
 pub use ply::{parse_ply, parse_ply_coloured};
 pub use read::{parse_mesh_bytes, read_mesh, ReadOptions, MESH_EXTENSIONS};
 pub(crate) use types::{cross, dot, norm, sub};
-pub use types::{Mesh, MeshReport};
+pub use types::{distance, Mesh, MeshReport};
 pub use write::{write_off, write_ply_coloured};
