@@ -9,7 +9,7 @@ use crate::vote::Votes;
 
 stage!(
     /// The `fmap` stage.
-    FmapStage(FmapOptions) = "fmap" v 24,
+    FmapStage(FmapOptions) = "fmap" v 25,
     [mesh: Mesh, spectrum: Spectrum, embedding: Embedding, votes: Votes] -> symmetries: Symmetries,
     check, compute,
     "functional map per symmetry (least squares + ZoomOut for the global one, grown regions for partial ones)"

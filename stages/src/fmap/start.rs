@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use super::dense::{refine, Refine};
 use super::flip::Origin;
-use super::orient::OrientationOps;
+use super::orient::{Orient, OrientationOps};
 use super::orientation::{reversed_fraction, sample_triangles, vertex_normals};
 use super::partial::probes;
 use super::tear::{torn_fraction, TEAR_LENGTH};
@@ -161,14 +161,34 @@ pub fn select_start(seed: &Seed<'_>) -> Start {
     let k_sel = opts.select_at.clamp(1, kf);
     let ops = orient.filter(|o| opts.orient > 0.0 && kf <= o.k);
     let t0 = std::time::Instant::now();
-    // The starts are independent runs: in parallel (each result depends on its start only).
-    let runs: Vec<Candidate> = starts
+    // Each start's orientation relation, from the plain fit of its pairs. A swap whose fit is
+    // closer to a turn's relation (a half turn: left ↔ right and front ↔ back) may still be a
+    // mirror's pairs, and the term would hold it to the turn; so that start is also run under
+    // the mirror's relation, appended after the starts, for `prefer_reflection` below.
+    let mut plan: Vec<(usize, Option<Orient>)> = starts
         .par_iter()
         .map(|&k0| {
-            let term = ops.map(|t| {
-                let o = start_orientation(spec, pairs, sense, k0, opts.mu, t);
-                (t, opts.orient, o)
-            });
+            (
+                k0,
+                ops.map(|t| start_orientation(spec, pairs, sense, k0, opts.mu, t)),
+            )
+        })
+        .collect();
+    let n_main = plan.len();
+    if !directed && opts.prefer_reflection > 0.0 {
+        let turned: Vec<usize> = plan
+            .iter()
+            .filter(|(_, o)| *o == Some(Orient::Keeps))
+            .map(|&(k0, _)| k0)
+            .collect();
+        plan.extend(turned.into_iter().map(|k0| (k0, Some(Orient::Reverses))));
+    }
+    starts.extend(plan[n_main..].iter().map(|&(k0, _)| k0));
+    // The starts are independent runs: in parallel (each result depends on its start only).
+    let runs: Vec<Candidate> = plan
+        .par_iter()
+        .map(|&(k0, o)| {
+            let term = ops.zip(o).map(|(t, o)| (t, opts.orient, o));
             let c0 = fit_pairs(spec, pairs, sense, k0, opts.mu, term);
             zoomout_on_samples(
                 spec,
@@ -187,7 +207,7 @@ pub fn select_start(seed: &Seed<'_>) -> Start {
     // The smallest start is preferred (low-frequency fits are the most robust on humans); a
     // larger one replaces it only when its score is lower by more than `switch_margin`.
     let mut best = 0;
-    for (i, r) in runs.iter().enumerate().skip(1) {
+    for (i, r) in runs.iter().enumerate().take(n_main).skip(1) {
         if r.score() < (1.0 - opts.switch_margin) * runs[best].score() {
             best = i;
         }
@@ -207,12 +227,17 @@ pub fn select_start(seed: &Seed<'_>) -> Start {
             .collect();
         let reversed = reversed.insert(rev);
         if reversed[best] < KEEPS {
-            let alternative = (0..runs.len())
-                .filter(|&i| {
-                    reversed[i] > REVERSES
-                        && runs[i].score() <= opts.prefer_reflection * runs[best].score()
-                })
-                .min_by(|&i, &j| runs[i].score().total_cmp(&runs[j].score()));
+            // The best-scoring start that reverses, under its own relation when one does;
+            // the runs under the mirror's relation only when none does.
+            let reflecting = |runs_of: std::ops::Range<usize>| {
+                runs_of
+                    .filter(|&i| {
+                        reversed[i] > REVERSES
+                            && runs[i].score() <= opts.prefer_reflection * runs[best].score()
+                    })
+                    .min_by(|&i, &j| runs[i].score().total_cmp(&runs[j].score()))
+            };
+            let alternative = reflecting(0..n_main).or_else(|| reflecting(n_main..runs.len()));
             if let Some(i) = alternative {
                 notes.push(format!(
                     "k_init {} keeps the orientation (reverses {:.2} of the sample triangles): \
@@ -228,13 +253,27 @@ pub fn select_start(seed: &Seed<'_>) -> Start {
             }
         }
     }
+    let mirrored = if starts.len() > n_main {
+        format!(
+            " (then {:?} again under the mirror's relation: their pairs' fit is closer to a turn's)",
+            &starts[n_main..]
+        )
+    } else {
+        String::new()
+    };
     notes.push(format!(
-        "zoomout k_init {:?} → {k_sel} (selection) → {kf}, step {step}, on {} samples; pair violation + distortion {:?}; chose k_init {}",
-        starts,
+        "zoomout k_init {:?}{mirrored} → {k_sel} (selection) → {kf}, step {step}, on {} samples; pair violation + distortion {:?}; chose k_init {}",
+        &starts[..n_main],
         samples.len(),
         runs.iter().map(|r| (r.score() * 1e4).round() / 1e4).collect::<Vec<_>>(),
         starts[best]
     ));
+    if best >= n_main {
+        notes.push(format!(
+            "k_init {} under the mirror's relation",
+            starts[best]
+        ));
+    }
     tracing::debug!(
         seconds = t0.elapsed().as_secs_f64(),
         "zoomout selection runs"
@@ -454,6 +493,90 @@ fn c_distance(a: &[f64], b: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bdm::{biharmonic_embedding, BdmOptions};
+    use crate::eigs::{eigs, EigsOptions};
+    use crate::fmap::symmetries::vertex_areas;
+    use crate::laplacian::{cotan_laplacian, LaplacianOptions};
+    use crate::shapes::creature;
+
+    /// Fraction of the vertices `map` sends within 5 % of the diameter (biharmonic) of their
+    /// image under `truth`.
+    fn agreement(emb: &Embedding, map: &[u32], truth: &[u32]) -> f64 {
+        let near = map
+            .iter()
+            .zip(truth)
+            .filter(|&(&a, &b)| emb.dist(a as usize, b as usize) < 0.05 * emb.diameter)
+            .count();
+        near as f64 / map.len() as f64
+    }
+
+    #[test]
+    fn a_swap_seed_whose_fit_is_closer_to_a_turn_is_also_run_under_the_mirrors_relation() {
+        // The creature's mirror pairs on the body, outnumbered by pairs of the half turn
+        // about the vertical axis on the legs (front left ↔ back right, front right ↔ back
+        // left): the pairs' plain fit is closer to a turn's relation on every start, as the
+        // votes of SCAPE's held-out mesh014 were.
+        let c = creature(0.05);
+        let mesh = &c.mesh;
+        let ops = cotan_laplacian(mesh, &LaplacianOptions::default()).unwrap();
+        let eopts = EigsOptions {
+            k: 60,
+            ..Default::default()
+        };
+        let spec = eigs(&ops, &eopts, faer::Par::Seq).unwrap();
+        let emb = biharmonic_embedding(&spec, &BdmOptions::default()).unwrap();
+        let areas = vertex_areas(mesh);
+        let total: f64 = areas.iter().sum();
+        let mass: Vec<f64> = areas.iter().map(|a| a / total).collect();
+        let n = mesh.n_verts();
+        let mut pairs: Vec<[u32; 2]> = (0..n)
+            .filter(|&v| v % 60 == 0 && c.leg[v].is_none() && c.mirror[v] as usize != v)
+            .map(|v| [v as u32, c.mirror[v]])
+            .collect();
+        for turn in c
+            .partial
+            .iter()
+            .filter(|p| p.name == "front_left<->back_right" || p.name == "front_right<->back_left")
+        {
+            pairs.extend(
+                (0..n)
+                    .filter(|&v| v % 3 == 0 && turn.map[v] >= 0)
+                    .map(|v| [v as u32, turn.map[v] as u32]),
+            );
+        }
+        let opts = ZoomOutOptions {
+            k_final: 36,
+            dense_sizes: vec![52, 60],
+            ..Default::default()
+        };
+        let map = global_map(mesh, &spec, &emb, &mass, &pairs, &opts);
+        assert!(
+            map.notes
+                .iter()
+                .any(|s| s.ends_with("under the mirror's relation")),
+            "the mirror's run was not the one chosen: {:#?}",
+            map.notes
+        );
+        let mirrored = agreement(&emb, &map.map, &c.mirror);
+        assert!(
+            mirrored > 0.7,
+            "the map is the mirror on {mirrored:.3} of the vertices"
+        );
+        // Without a reflection to prefer, the starts' own relation gives a turn.
+        let off = ZoomOutOptions {
+            prefer_reflection: 0.0,
+            ..opts
+        };
+        let turned = agreement(
+            &emb,
+            &global_map(mesh, &spec, &emb, &mass, &pairs, &off).map,
+            &c.mirror,
+        );
+        assert!(
+            turned < 0.1,
+            "without it the map is the mirror on {turned:.3} of the vertices"
+        );
+    }
 
     #[test]
     fn c_distance_is_the_root_mean_square_entry_change_on_the_scale_of_an_orthogonal_c() {

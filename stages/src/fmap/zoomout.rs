@@ -70,7 +70,10 @@ pub struct ZoomOutOptions {
     /// reflection; see `orientation.rs`) gives way to the best run that reverses it when
     /// that run's score is at most this multiple of its own (0: off). On SHREC'07 human 12
     /// the best-scoring run was a half turn (left ↔ right and front ↔ back, score 0.032)
-    /// and the reflection scored 0.048.
+    /// and the reflection scored 0.048. With the orientation term (`orient`), a start of a
+    /// swap seed whose pairs' fit is closer to a turn's relation is also run under the
+    /// mirror's, so that a reflection is there to prefer (SCAPE's held-out mesh014 was a
+    /// half turn on every start); 0 turns both off.
     pub prefer_reflection: f64,
     /// Laplacian-commutativity damping of the dense fits: entry `(i, j)` of each fitted `C`
     /// (size `k`) is divided by `1 + commute·((λ_i − λ_j)/λ_k)²` before the projection (an
