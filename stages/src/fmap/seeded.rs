@@ -44,7 +44,7 @@ fn voted_trust(emb: &Embedding, maps: &[SymmetryMap]) -> f64 {
 }
 
 /// How many mirror planes to seed from when no voted global map of `maps` is a reflection
-/// to trust (`FmapOptions::unsure_seeds`): `count`, with a note on the first voted map (or
+/// to trust (`FmapOptions::unsure_seeds`): `count`, with a note on each voted global map (or
 /// the log alone when there is none), else 0.
 pub(super) fn unsure_fallback(emb: &Embedding, maps: &mut [SymmetryMap], count: usize) -> usize {
     if count == 0 {
@@ -59,12 +59,10 @@ pub(super) fn unsure_fallback(emb: &Embedding, maps: &mut [SymmetryMap], count: 
          {count} mirror planes in space seed more global maps (unsure_seeds)"
     );
     tracing::info!("{note}");
-    if let Some(first) = maps
-        .iter_mut()
-        .find(|m| m.kind == SymmetryKind::Global && m.origin == Origin::Vote)
-    {
-        first.notes.push(note);
-    }
+    // On every voted global map: the characterize stage may drop one as a repeat of another.
+    maps.iter_mut()
+        .filter(|m| m.kind == SymmetryKind::Global && m.origin == Origin::Vote)
+        .for_each(|m| m.notes.push(note.clone()));
     count
 }
 

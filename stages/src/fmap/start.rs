@@ -90,6 +90,8 @@ type Triangles = (Vec<[f64; 3]>, Vec<Option<[u32; 2]>>);
 pub struct Start {
     samples: Vec<u32>,
     starts: Vec<usize>,
+    /// How the notes name each run (`k_init 12`, or with `under the mirror's relation`).
+    names: Vec<String>,
     runs: Vec<Candidate>,
     best: usize,
     reversed: Option<Vec<f64>>,
@@ -184,6 +186,15 @@ pub fn select_start(seed: &Seed<'_>) -> Start {
         plan.extend(turned.into_iter().map(|k0| (k0, Some(Orient::Reverses))));
     }
     starts.extend(plan[n_main..].iter().map(|&(k0, _)| k0));
+    // How the notes name each run.
+    let names: Vec<String> = starts
+        .iter()
+        .enumerate()
+        .map(|(i, k)| match i < n_main {
+            true => format!("k_init {k}"),
+            false => format!("k_init {k} under the mirror's relation"),
+        })
+        .collect();
     // The starts are independent runs: in parallel (each result depends on its start only).
     let runs: Vec<Candidate> = plan
         .par_iter()
@@ -240,9 +251,9 @@ pub fn select_start(seed: &Seed<'_>) -> Start {
             let alternative = reflecting(0..n_main).or_else(|| reflecting(n_main..runs.len()));
             if let Some(i) = alternative {
                 notes.push(format!(
-                    "k_init {} keeps the orientation (reverses {:.2} of the sample triangles): \
-                     k_init {} reverses {:.2} and is taken instead (prefer_reflection {})",
-                    starts[best], reversed[best], starts[i], reversed[i], opts.prefer_reflection
+                    "{} keeps the orientation (reverses {:.2} of the sample triangles): \
+                     {} reverses {:.2} and is taken instead (prefer_reflection {})",
+                    names[best], reversed[best], names[i], reversed[i], opts.prefer_reflection
                 ));
                 tracing::info!(
                     from = starts[best],
@@ -262,18 +273,12 @@ pub fn select_start(seed: &Seed<'_>) -> Start {
         String::new()
     };
     notes.push(format!(
-        "zoomout k_init {:?}{mirrored} → {k_sel} (selection) → {kf}, step {step}, on {} samples; pair violation + distortion {:?}; chose k_init {}",
+        "zoomout k_init {:?}{mirrored} → {k_sel} (selection) → {kf}, step {step}, on {} samples; pair violation + distortion {:?}; chose {}",
         &starts[..n_main],
         samples.len(),
         runs.iter().map(|r| (r.score() * 1e4).round() / 1e4).collect::<Vec<_>>(),
-        starts[best]
+        names[best]
     ));
-    if best >= n_main {
-        notes.push(format!(
-            "k_init {} under the mirror's relation",
-            starts[best]
-        ));
-    }
     tracing::debug!(
         seconds = t0.elapsed().as_secs_f64(),
         "zoomout selection runs"
@@ -281,6 +286,7 @@ pub fn select_start(seed: &Seed<'_>) -> Start {
     Start {
         samples,
         starts,
+        names,
         runs,
         best,
         reversed,
@@ -309,6 +315,7 @@ pub fn refine_start(seed: &Seed<'_>, start: Start) -> DenseMap {
     let Start {
         samples,
         starts,
+        names,
         runs,
         best,
         reversed,
@@ -345,6 +352,7 @@ pub fn refine_start(seed: &Seed<'_>, start: Start) -> DenseMap {
         let others = Others {
             runs,
             starts: &starts,
+            names: &names,
             chosen: best,
             chosen_t_s: &chosen_t_s,
             chosen_c: &chosen_c,
@@ -371,6 +379,8 @@ struct Others<'a> {
     runs: Vec<Option<Candidate>>,
     /// Their `k_init` sizes.
     starts: &'a [usize],
+    /// Their names in the notes.
+    names: &'a [String],
     /// Index of the chosen run.
     chosen: usize,
     /// The chosen run's samples' map.
@@ -404,6 +414,7 @@ fn least_torn(
     let Others {
         runs,
         starts,
+        names,
         chosen,
         chosen_t_s,
         chosen_c,
@@ -428,10 +439,7 @@ fn least_torn(
         }
         let moved = c_distance(&r.c, chosen_c);
         if moved < ctx.opts.same_start {
-            tried.push(format!(
-                "k_init {} not refined: its C moved {moved:.3}",
-                starts[i]
-            ));
+            tried.push(format!("{} not refined: its C moved {moved:.3}", names[i]));
             continue;
         }
         let mut alt_notes = Vec::new();
@@ -445,8 +453,8 @@ fn least_torn(
         let d = dist(&alt);
         let kd = *kept_d.get_or_insert_with(|| dist(&out));
         tried.push(format!(
-            "k_init {} (C moved {moved:.3}) refined, tears {t:.4}, distortion {d:.4} (kept {kd:.4})",
-            starts[i]
+            "{} (C moved {moved:.3}) refined, tears {t:.4}, distortion {d:.4} (kept {kd:.4})",
+            names[i]
         ));
         let by_tear = t < TEAR_GAIN * kept;
         if by_tear || (t < kept && d < ctx.opts.tear_distortion * kd) {
@@ -455,12 +463,12 @@ fn least_torn(
             out = alt;
             kept_start = Some(alt_start);
             notes.push(if by_tear {
-                format!("k_init {} taken instead: its map tears {t:.4}", starts[i])
+                format!("{} taken instead: its map tears {t:.4}", names[i])
             } else {
                 format!(
-                    "k_init {} taken instead: its map tears {t:.4} and its distortion {d:.4} is \
+                    "{} taken instead: its map tears {t:.4} and its distortion {d:.4} is \
                      under tear_distortion {} × the kept map's",
-                    starts[i], ctx.opts.tear_distortion
+                    names[i], ctx.opts.tear_distortion
                 )
             });
             notes.extend(alt_notes);
